@@ -1,0 +1,156 @@
+"""Commands over the simulator: trial, ramp-trial, stop-trial, scene."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from terrain_speed.cli._app import InputError, app, print_json, user_errors
+from terrain_speed.course import MU_MAX, MU_MIN, load_course
+from terrain_speed.scene import to_mjcf
+from terrain_speed.sim import RunResult
+from terrain_speed.trials import (
+    FlatTrial,
+    RampTrial,
+    StoppingTrial,
+    run_stopping_trial,
+    run_trial,
+)
+from terrain_speed.vehicle import VehicleParams
+
+_VEHICLE = VehicleParams()
+
+
+def _check_range(problems: list[str], flag: str, value: float, lo: float, hi: float) -> None:
+    if not (math.isfinite(value) and lo <= value <= hi):
+        problems.append(f"{flag}: {value} is outside [{lo}, {hi}]")
+
+
+def _print_run(result: RunResult, title: str) -> None:
+    table = Table(title=title, show_header=False)
+    for key, value in result.metrics().items():
+        table.add_row(key, str(value))
+    Console().print(table)
+
+
+@app.command()
+def trial(
+    mu: float = typer.Option(..., help="Surface friction coefficient."),
+    turn_deg: float = typer.Option(..., help="Turn angle psi in degrees (0 = straight)."),
+    speed: float = typer.Option(..., help="Constant commanded speed, m/s."),
+    delta: float = typer.Option(4.0, help="Allowed deviation from the path, m."),
+    leg_m: float = typer.Option(15.0, help="Length of each straight leg, m."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Flat-turn trial (paper V-B-1): a leg, a turn of psi, a leg, at constant speed."""
+    with user_errors():
+        problems: list[str] = []
+        _check_range(problems, "--mu", mu, MU_MIN, MU_MAX)
+        _check_range(problems, "--turn-deg", turn_deg, 0.0, 179.0)
+        _check_range(problems, "--speed", speed, 0.01, _VEHICLE.top_speed_mps)
+        _check_range(problems, "--delta", delta, 0.01, 20.0)
+        _check_range(problems, "--leg-m", leg_m, 1.0, 200.0)
+        if problems:
+            raise InputError(problems)
+        t = FlatTrial(math.radians(turn_deg), mu, speed, delta_m=delta, leg_m=leg_m)
+        result = run_trial(t)
+    if json_out:
+        print_json(
+            {
+                "trial": "flat",
+                "mu": mu,
+                "turn_deg": turn_deg,
+                "speed_mps": speed,
+                "delta_m": delta,
+                **result.metrics(),
+            }
+        )
+    else:
+        _print_run(result, f"flat turn {turn_deg:g} deg, mu={mu:g}, {speed:g} m/s")
+
+
+@app.command("ramp-trial")
+def ramp_trial(
+    mu: float = typer.Option(..., help="Surface friction coefficient."),
+    length_m: float = typer.Option(..., help="Ramp length along the slope, m."),
+    angle_rad: float = typer.Option(..., help="Ramp angle, rad: + climbs, - descends."),
+    speed: float = typer.Option(..., help="Constant commanded speed, m/s."),
+    delta: float = typer.Option(1.0, help="Allowed deviation from the path, m."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Ramp trial (paper V-C-1): run-up, a ramp, run-out, at constant speed."""
+    with user_errors():
+        problems: list[str] = []
+        _check_range(problems, "--mu", mu, MU_MIN, MU_MAX)
+        _check_range(problems, "--length-m", length_m, 0.05, 50.0)
+        _check_range(problems, "--angle-rad", angle_rad, -1.0, 1.0)
+        if angle_rad == 0.0:
+            problems.append("--angle-rad: a ramp needs a nonzero angle")
+        _check_range(problems, "--speed", speed, 0.01, _VEHICLE.top_speed_mps)
+        _check_range(problems, "--delta", delta, 0.01, 20.0)
+        if problems:
+            raise InputError(problems)
+        result = run_trial(RampTrial(length_m, angle_rad, mu, speed, delta_m=delta))
+    if json_out:
+        print_json(
+            {
+                "trial": "ramp",
+                "mu": mu,
+                "length_m": length_m,
+                "angle_rad": angle_rad,
+                "speed_mps": speed,
+                "delta_m": delta,
+                **result.metrics(),
+            }
+        )
+    else:
+        _print_run(result, f"ramp {length_m:g} m at {angle_rad:+g} rad, mu={mu:g}, {speed:g} m/s")
+
+
+@app.command("stop-trial")
+def stop_trial(
+    mu: float = typer.Option(..., help="Surface friction coefficient."),
+    speed: float = typer.Option(2.0, help="Speed to brake from, m/s."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Stopping trial: brake from a speed on flat ground and measure the distance."""
+    with user_errors():
+        problems: list[str] = []
+        _check_range(problems, "--mu", mu, MU_MIN, MU_MAX)
+        _check_range(problems, "--speed", speed, 0.01, _VEHICLE.top_speed_mps)
+        if problems:
+            raise InputError(problems)
+        r = run_stopping_trial(StoppingTrial(mu, speed))
+    out = {
+        "trial": "stopping",
+        "mu": mu,
+        "speed_mps": speed,
+        "stopping_distance_m": round(r.stopping_distance_m, 4),
+        "stopping_time_s": round(r.stopping_time_s, 3),
+        "stopped": r.stopped,
+        "sim_steps": r.sim_steps,
+    }
+    if json_out:
+        print_json(out)
+    else:
+        print(f"stopped in {r.stopping_distance_m:.2f} m and {r.stopping_time_s:.2f} s")
+
+
+@app.command()
+def scene(
+    course: Path = typer.Argument(..., help="Course YAML file."),
+    mjcf: Path = typer.Option(..., "--mjcf", help="Where to write the standalone MJCF."),
+) -> None:
+    """Write a course as a standalone MJCF (opens in MuJoCo's own viewer)."""
+    with user_errors():
+        c = load_course(course)
+        xml = to_mjcf(c)
+    mjcf.parent.mkdir(parents=True, exist_ok=True)
+    tmp = mjcf.with_suffix(mjcf.suffix + ".tmp")
+    tmp.write_text(xml)
+    tmp.replace(mjcf)
+    print(f"wrote {mjcf} ({c.name}: {len(c.paths)} path(s))")

@@ -1,0 +1,332 @@
+"""Course + vehicle -> MuJoCo model (MjSpec): floor, friction zones, ramps, raised ground, walls.
+
+Friction: every ground geom has contact priority 1 and the tyres 0, so a contact takes the
+ground's friction alone (MuJoCo uses the higher-priority geom's parameters), which makes mu
+in a course file the Coulomb coefficient of the wheel-ground contact. The cone is elliptic
+(isotropic Coulomb friction) with condim 3 (sliding friction, no torsional/rolling terms).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+from shapely.geometry.polygon import orient
+
+from terrain_speed.course import Course, CoursePath
+from terrain_speed.vehicle import VehicleParams, add_vehicle
+
+GROUND_PRIORITY = 1
+BASE_DEPTH_M = 0.05  # raised ground and ramps extend this far below the floor
+ZONE_THICKNESS_M = 0.002  # zones are 2 mm slabs on the floor (a wheel of 98 mm rolls over)
+WALL_THICKNESS_M = 0.05
+WALL_CLEARANCE_ABOVE_M = 0.6  # walls stand this far above the highest ground
+WALL_FRICTION = 0.5
+
+
+@dataclasses.dataclass(frozen=True)
+class PhysicsParams:
+    """Simulation settings of the scene (see docs/physics.md for why each value)."""
+
+    timestep_s: float = 0.004  # 250 Hz physics; 5 steps per 50 Hz control tick
+    # Ground contact: a stiffer-than-default time constant (default 0.02 s) keeps the
+    # 18.4 kg vehicle's static penetration below a millimetre at this timestep.
+    ground_solref: tuple[float, float] = (0.01, 1.0)
+    ground_solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
+    integrator: str = "implicitfast"
+    cone: str = "elliptic"
+    solver_iterations: int = 20
+    impratio: float = 1.0
+    noslip_iterations: int = 0
+    # Contacts are kept from this distance on, so a rolling tyre's contact never flickers
+    # on and off between steps (the vehicle rides this high above the surface: negligible).
+    ground_margin_m: float = 0.0
+
+
+def _friction(mu: float) -> list[float]:
+    # Sliding, torsional, rolling (the latter two unused with condim 3).
+    return [mu, 0.005, 0.0001]
+
+
+def _add_ground_geom(
+    body: mujoco.MjsBody, physics: PhysicsParams, mu: float, rgba: list[float], **kwargs: object
+) -> mujoco.MjsGeom:
+    geom = body.add_geom(**kwargs)
+    geom.friction = _friction(mu)
+    geom.priority = GROUND_PRIORITY
+    geom.condim = 3
+    geom.solref = list(physics.ground_solref)
+    geom.solimp = list(physics.ground_solimp)
+    geom.margin = physics.ground_margin_m
+    geom.rgba = rgba
+    return geom
+
+
+def _mu_rgba(mu: float) -> list[float]:
+    """Returns a colour from icy blue (mu -> 0) to earthy brown (mu >= 1)."""
+    t = min(1.0, max(0.0, math.log10(max(mu, 1e-3)) / 3.0 + 1.0))  # 0.001 -> 0, 1 -> 1
+    return [0.55 + 0.2 * t, 0.8 - 0.35 * t, 1.0 - 0.7 * t, 1.0]
+
+
+def _prism_mesh(spec: mujoco.MjSpec, name: str, tri: np.ndarray, z0: float, z1: float) -> None:
+    verts = [[x, y, z] for z in (z0, z1) for x, y in tri]
+    mesh = spec.add_mesh(name=name)
+    mesh.uservert = np.asarray(verts, dtype=float).ravel().tolist()
+    mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+
+
+def _add_zones(spec: mujoco.MjSpec, course: Course, physics: PhysicsParams) -> None:
+    covered = shapely.Polygon()
+    # Later zones lie on top: paint from the last, each one only where no later zone is.
+    pieces = []
+    for zone in reversed(course.spec.zones):
+        poly = Polygon(zone.polygon)
+        visible = poly.difference(covered)
+        covered = covered.union(poly)
+        pieces.append((zone.friction, visible))
+    k = 0
+    for mu, region in pieces:
+        if region.is_empty:
+            continue
+        for tri in shapely.get_parts(shapely.constrained_delaunay_triangles(region)):
+            coords = np.asarray(tri.exterior.coords)[:3]
+            if abs(Polygon(coords).area) < 1e-9:
+                continue
+            name = f"zone_{k}"
+            _prism_mesh(spec, name, coords, -ZONE_THICKNESS_M, ZONE_THICKNESS_M)
+            _add_ground_geom(
+                spec.worldbody,
+                physics,
+                mu,
+                _mu_rgba(mu),
+                name=name,
+                type=mujoco.mjtGeom.mjGEOM_MESH,
+                meshname=name,
+            )
+            k += 1
+
+
+def _frame(path: CoursePath, s_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Returns the point at arc length s and the unit direction of its segment."""
+    wp = path.waypoints_m
+    seg = np.linalg.norm(np.diff(wp, axis=0), axis=1)
+    ends = np.concatenate([[0.0], np.cumsum(seg)])
+    i = int(np.clip(np.searchsorted(ends, s_m, side="right") - 1, 0, len(seg) - 1))
+    u = (wp[i + 1] - wp[i]) / seg[i]
+    return wp[i] + (s_m - ends[i]) * u, u
+
+
+def _add_ramps(
+    spec: mujoco.MjSpec, course: Course, path: CoursePath, k: int, physics: PhysicsParams
+) -> None:
+    half_w = course.deviation_m
+    for j, ramp in enumerate(path.ramps):
+        s0, s1 = ramp.at_m, ramp.at_m + ramp.run_m
+        z0, z1 = float(path.elevation.at(s0)), float(path.elevation.at(s1))
+        p0, u = _frame(path, s0)
+        p1 = p0 + ramp.run_m * u
+        n = np.array([-u[1], u[0]])
+        verts = []
+        for side in (-1.0, 1.0):
+            for p, z in ((p0, z0), (p1, z1)):
+                q = p + side * half_w * n
+                verts += [[q[0], q[1], z], [q[0], q[1], -BASE_DEPTH_M]]
+        name = f"ramp_{k}_{j}"
+        mesh = spec.add_mesh(name=name)
+        mesh.uservert = np.asarray(verts, dtype=float).ravel().tolist()
+        mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+        mid = 0.5 * (p0 + p1)
+        mu = float(course.friction_at(mid[0], mid[1]))
+        _add_ground_geom(
+            spec.worldbody,
+            physics,
+            mu,
+            _mu_rgba(mu),
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_MESH,
+            meshname=name,
+        )
+
+
+def _raised_stretches(path: CoursePath) -> list[tuple[float, float, float]]:
+    """Returns (s_start, s_end, height) of every flat stretch above the floor."""
+    s, z = path.elevation.s_m, path.elevation.z_m
+    out = []
+    for a in range(len(s) - 1):
+        if abs(z[a + 1] - z[a]) < 1e-12 and z[a] > 1e-9 and s[a + 1] > s[a]:
+            out.append((float(s[a]), float(s[a + 1]), float(z[a])))
+    return out
+
+
+def _add_raised_ground(
+    spec: mujoco.MjSpec, course: Course, path: CoursePath, k: int, physics: PhysicsParams
+) -> None:
+    """Adds boxes along each raised stretch and discs at its interior vertices."""
+    half_w = course.deviation_m
+    wp = path.waypoints_m
+    seg = np.linalg.norm(np.diff(wp, axis=0), axis=1)
+    ends = np.concatenate([[0.0], np.cumsum(seg)])
+    total = float(ends[-1])
+    for j, (sa, sb, h) in enumerate(_raised_stretches(path)):
+        # At the start or goal the raised ground reaches delta beyond the point (a cap).
+        ext_a = half_w if sa <= 1e-9 else 0.0
+        ext_b = half_w if sb >= total - 1e-9 else 0.0
+        half_h = 0.5 * (h + BASE_DEPTH_M)
+        zc = 0.5 * (h - BASE_DEPTH_M)
+        for i in range(len(seg)):
+            lo, hi = max(sa, ends[i]), min(sb, ends[i + 1])
+            if hi <= lo:
+                continue
+            u = (wp[i + 1] - wp[i]) / seg[i]
+            a = wp[i] + (lo - ends[i]) * u - (ext_a if lo == sa else 0.0) * u
+            b = wp[i] + (hi - ends[i]) * u + (ext_b if hi == sb else 0.0) * u
+            c = 0.5 * (a + b)
+            mu = float(course.friction_at(c[0], c[1]))
+            yaw = math.atan2(u[1], u[0])
+            _add_ground_geom(
+                spec.worldbody,
+                physics,
+                mu,
+                _mu_rgba(mu),
+                name=f"raised_{k}_{j}_{i}",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=[0.5 * float(np.linalg.norm(b - a)), half_w, half_h],
+                pos=[c[0], c[1], zc],
+                quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)],
+            )
+            if sa < ends[i + 1] < sb:  # an interior vertex of the stretch: round joint
+                v = wp[i + 1]
+                mu = float(course.friction_at(v[0], v[1]))
+                _add_ground_geom(
+                    spec.worldbody,
+                    physics,
+                    mu,
+                    _mu_rgba(mu),
+                    name=f"joint_{k}_{j}_{i}",
+                    type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                    size=[half_w, half_h, 0.0],
+                    pos=[v[0], v[1], zc],
+                )
+
+
+def wall_segments(course: Course) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Returns the wall segments (a, b): the boundary of the corridor union, free space left."""
+    region = course.corridor().simplify(0.02)
+    segments = []
+    for poly in shapely.get_parts(region):
+        poly = orient(poly, sign=1.0)  # exterior CCW, holes CW: free space on each edge's left
+        for ring in [poly.exterior, *poly.interiors]:
+            c = np.asarray(ring.coords)
+            segments += [(c[i], c[i + 1]) for i in range(len(c) - 1)]
+    return segments
+
+
+def _add_walls(spec: mujoco.MjSpec, course: Course, physics: PhysicsParams) -> None:
+    walls = spec.worldbody.add_body(name="walls")
+    height = course.max_elevation_m() + WALL_CLEARANCE_ABOVE_M
+    for i, (a, b) in enumerate(wall_segments(course)):
+        d = b - a
+        length = float(np.linalg.norm(d))
+        if length < 1e-6:
+            continue
+        u = d / length
+        right = np.array([u[1], -u[0]])  # into the wall
+        c = 0.5 * (a + b) + 0.5 * WALL_THICKNESS_M * right
+        yaw = math.atan2(u[1], u[0])
+        geom = walls.add_geom(
+            name=f"wall_{i}",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            # Overlap neighbours by a wall thickness so round corners leave no gaps.
+            size=[0.5 * length + 0.5 * WALL_THICKNESS_M, 0.5 * WALL_THICKNESS_M, 0.5 * height],
+            pos=[c[0], c[1], 0.5 * height],
+            quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)],
+        )
+        geom.friction = _friction(WALL_FRICTION)
+        geom.rgba = [0.6, 0.6, 0.65, 0.5]
+
+
+def start_pose(course: Course, path_index: int = 0) -> tuple[np.ndarray, float]:
+    """Returns the start position (x, y, z of the ground) and heading of a path."""
+    wp = course.paths[path_index].waypoints_m
+    yaw = math.atan2(wp[1, 1] - wp[0, 1], wp[1, 0] - wp[0, 0])
+    z = course.spec.start_elevation_m
+    return np.array([wp[0, 0], wp[0, 1], z]), yaw
+
+
+def build_spec(
+    course: Course,
+    vehicle: VehicleParams | None = None,
+    physics: PhysicsParams | None = None,
+) -> mujoco.MjSpec:
+    """Returns the MjSpec of the course with the vehicle at the start of the first path."""
+    vehicle = vehicle or VehicleParams()
+    physics = physics or PhysicsParams()
+    spec = mujoco.MjSpec()
+    spec.modelname = course.name.replace(" ", "_")
+    spec.option.timestep = physics.timestep_s
+    spec.option.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{physics.integrator.upper()}")
+    spec.option.cone = getattr(mujoco.mjtCone, f"mjCONE_{physics.cone.upper()}")
+    spec.option.iterations = physics.solver_iterations
+    spec.option.impratio = physics.impratio
+    spec.option.noslip_iterations = physics.noslip_iterations
+
+    light = spec.worldbody.add_light(name="sun", pos=[0, 0, 30], dir=[0, 0, -1])
+    light.castshadow = False
+    bounds = np.asarray(course.corridor().bounds)
+    cx, cy = 0.5 * (bounds[0] + bounds[2]), 0.5 * (bounds[1] + bounds[3])
+    half = 0.5 * max(bounds[2] - bounds[0], bounds[3] - bounds[1]) + 10.0
+    mu = course.spec.friction
+    _add_ground_geom(
+        spec.worldbody,
+        physics,
+        mu,
+        _mu_rgba(mu),
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[half, half, 0.1],
+        pos=[cx, cy, 0.0],
+    )
+    _add_zones(spec, course, physics)
+    for k, path in enumerate(course.paths):
+        _add_ramps(spec, course, path, k, physics)
+        _add_raised_ground(spec, course, path, k, physics)
+    if course.spec.walls:
+        _add_walls(spec, course, physics)
+    else:
+        spec.worldbody.add_body(name="walls")  # empty: the wall-contact sensor still resolves
+    pos, yaw = start_pose(course)
+    add_vehicle(spec, vehicle, pos_m=(float(pos[0]), float(pos[1]), float(pos[2])), yaw_rad=yaw)
+    sensor = spec.add_sensor(name="wall_contact", type=mujoco.mjtSensor.mjSENS_CONTACT)
+    sensor.objtype = mujoco.mjtObj.mjOBJ_XBODY
+    sensor.objname = "chassis"
+    sensor.reftype = mujoco.mjtObj.mjOBJ_BODY
+    sensor.refname = "walls"
+    sensor.intprm = [1, 0, 1]  # data="found", reduce none, num=1
+    return spec
+
+
+def build_model(
+    course: Course,
+    vehicle: VehicleParams | None = None,
+    physics: PhysicsParams | None = None,
+) -> mujoco.MjModel:
+    """Returns the compiled MuJoCo model of the course and vehicle."""
+    return build_spec(course, vehicle, physics).compile()
+
+
+def to_mjcf(
+    course: Course,
+    vehicle: VehicleParams | None = None,
+    physics: PhysicsParams | None = None,
+) -> str:
+    """Returns a standalone MJCF document of the scene (loads with MjModel.from_xml_path)."""
+    spec = build_spec(course, vehicle, physics)
+    spec.compile()
+    return spec.to_xml()
+
+
+__all__ = ["PhysicsParams", "build_model", "build_spec", "start_pose", "to_mjcf", "wall_segments"]

@@ -1,0 +1,340 @@
+"""Closed-loop simulation: MuJoCo physics stepped in C between 50 Hz control ticks.
+
+`Simulation` owns the model and data, reads the vehicle's state by name, runs a `Controller`
+along a course, and reports every outcome metric by name in a `RunResult`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Any, Protocol
+
+import mujoco
+import numpy as np
+
+from terrain_speed.course import Course
+from terrain_speed.geometry import ResampledPath
+from terrain_speed.scene import PhysicsParams, build_model
+from terrain_speed.vehicle import WHEEL_NAMES, VehicleParams, wheel_speeds_radps
+
+
+@dataclasses.dataclass(frozen=True)
+class LoopParams:
+    """Settings of the control loop and of the run's verdicts."""
+
+    control_rate_hz: float = 50.0
+    path_spacing_m: float = 0.1  # resampling of every path (pursuit and deviation)
+    goal_radius_m: float = 0.3  # reached goal: this close to the last waypoint
+    flip_tilt_rad: float = 1.2  # flipped: body up-axis more than this from vertical
+    stall_window_s: float = 10.0  # stalled: best progress grew less than ...
+    stall_min_progress_m: float = 0.05  # ... this over the window
+    abort_deviation_extra_m: float = 1.0  # abort once deviation exceeds delta + this
+    timeout_s: float | None = None  # None: derived from path length (see `timeout_for`)
+    record_traces: bool = True
+
+    def timeout_for(self, path_length_m: float) -> float:
+        """Returns the run's time limit: explicit, or long enough at 0.1 m/s plus slack."""
+        if self.timeout_s is not None:
+            return self.timeout_s
+        return path_length_m / 0.1 + 30.0
+
+
+@dataclasses.dataclass
+class Observation:
+    """What a controller sees at one tick (all world frame, SI units)."""
+
+    time_s: float
+    x_m: float
+    y_m: float
+    z_m: float
+    yaw_rad: float
+    speed_mps: float  # forward speed along the body x axis
+    path_index: int  # nearest resampled point on the active path
+    deviation_m: float  # distance to the active path
+
+
+class Controller(Protocol):
+    """Turns an observation into a (speed, yaw rate) command at each control tick."""
+
+    active_path: int  # index into course.paths of the path being followed
+    halted: str | None  # set when the controller has decided to stop for good, with why
+
+    def reset(self, course: Course, paths: list[ResampledPath]) -> None: ...
+
+    def __call__(self, obs: Observation) -> tuple[float, float]: ...
+
+
+@dataclasses.dataclass
+class RunResult:
+    """Outcome of one closed-loop run; every metric by name."""
+
+    reached_goal: bool
+    max_deviation_m: float
+    deviation_violation: bool  # max deviation > delta
+    flipped: bool
+    stalled: bool
+    wall_contact: bool
+    timed_out: bool
+    halted: bool  # the controller stopped on purpose (e.g. no traversable path)
+    time_s: float  # time to goal when reached, else time when the run ended
+    sim_steps: int
+    timestep_s: float
+    wall_time_s: float
+    deviation_m: float  # the delta the run was judged against
+    path_taken: str
+    replans: int
+    abort_reason: str  # "" when the goal was reached
+    traces: dict[str, np.ndarray] = dataclasses.field(repr=False, default_factory=dict)
+    info: dict[str, Any] = dataclasses.field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        """Returns the verdict: goal reached within delta, no flip, stall or wall contact."""
+        return (
+            self.reached_goal
+            and not self.deviation_violation
+            and not self.flipped
+            and not self.stalled
+            and not self.wall_contact
+        )
+
+    @property
+    def mean_speed_mps(self) -> float:
+        """Returns path progress over time (0 when nothing was recorded)."""
+        if "progress_m" not in self.traces or self.time_s <= 0:
+            return 0.0
+        return float(self.traces["progress_m"][-1] / self.time_s)
+
+    def metrics(self) -> dict[str, Any]:
+        """Returns the JSON-ready outcome metrics (the trial JSON contract)."""
+        return {
+            "success": self.success,
+            "reached_goal": self.reached_goal,
+            "max_deviation_m": round(self.max_deviation_m, 4),
+            "deviation_violation": self.deviation_violation,
+            "flipped": self.flipped,
+            "stalled": self.stalled,
+            "wall_contact": self.wall_contact,
+            "timed_out": self.timed_out,
+            "halted": self.halted,
+            "time_s": round(self.time_s, 3),
+            "sim_steps": self.sim_steps,
+            "timestep_s": self.timestep_s,
+            "wall_time_s": round(self.wall_time_s, 4),
+            "deviation_m": self.deviation_m,
+            "abort_reason": self.abort_reason,
+        }
+
+
+class Simulation:
+    """A course with the vehicle in MuJoCo, and the closed control loop around it."""
+
+    def __init__(
+        self,
+        course: Course,
+        vehicle: VehicleParams | None = None,
+        physics: PhysicsParams | None = None,
+        loop: LoopParams | None = None,
+    ):
+        self.course = course
+        self.vehicle = vehicle or VehicleParams()
+        self.physics = physics or PhysicsParams()
+        self.loop = loop or LoopParams()
+        self.model = build_model(course, self.vehicle, self.physics)
+        self.data = mujoco.MjData(self.model)
+        self.paths = [
+            ResampledPath.from_waypoints(p.waypoints_m, self.loop.path_spacing_m)
+            for p in course.paths
+        ]
+        m = self.model
+        self.nstep = max(1, round(1.0 / (self.loop.control_rate_hz * m.opt.timestep)))
+        # Named read-outs, looked up once.
+        root = m.joint("root")
+        self._qpos_root = self.data.qpos[root.qposadr[0] : root.qposadr[0] + 7]
+        self._qvel_root = self.data.qvel[root.dofadr[0] : root.dofadr[0] + 6]
+        self._wheel_dofs = [m.joint(f"{w}_axle").dofadr[0] for w in WHEEL_NAMES]
+        self._wall_adr = int(m.sensor("wall_contact").adr[0])
+        self._left_right = [n.endswith("left") for n in WHEEL_NAMES]
+
+    # --- named read-outs -------------------------------------------------------------------
+    def pose(self) -> tuple[float, float, float, float]:
+        """Returns (x, y, z, yaw) of the chassis frame (axle height above the ground)."""
+        x, y, z, qw, qx, qy, qz = self._qpos_root.tolist()
+        yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        return x, y, z, yaw
+
+    def speed_mps(self) -> float:
+        """Returns the forward speed along the body x axis."""
+        _, _, _, qw, qx, qy, qz = self._qpos_root.tolist()
+        vx, vy, vz = self._qvel_root[:3].tolist()
+        bx = 1.0 - 2.0 * (qy * qy + qz * qz)
+        by = 2.0 * (qx * qy + qw * qz)
+        bz = 2.0 * (qx * qz - qw * qy)
+        return vx * bx + vy * by + vz * bz
+
+    def tilt_rad(self) -> float:
+        """Returns the angle between the body up-axis and the world vertical."""
+        _, _, _, _, qx, qy, _ = self._qpos_root.tolist()
+        up_z = 1.0 - 2.0 * (qx * qx + qy * qy)
+        return math.acos(max(-1.0, min(1.0, up_z)))
+
+    def roll_pitch_rad(self) -> tuple[float, float]:
+        """Returns (roll, pitch) of the chassis, nose-up pitch positive."""
+        _, _, _, qw, qx, qy, qz = self._qpos_root.tolist()
+        roll = math.atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy))
+        pitch = math.asin(max(-1.0, min(1.0, 2.0 * (qw * qy - qz * qx))))
+        return roll, -pitch
+
+    def wheel_speeds_radps(self) -> list[float]:
+        """Returns the wheel angular speeds in WHEEL_NAMES order."""
+        return [float(self.data.qvel[i]) for i in self._wheel_dofs]
+
+    def wall_contact(self) -> bool:
+        """Returns True while any part of the vehicle touches a wall."""
+        return bool(self.data.sensordata[self._wall_adr] > 0.0)
+
+    # --- running ---------------------------------------------------------------------------
+    def reset(self, initial_speed_mps: float = 0.0) -> None:
+        """Puts the vehicle at the start, rolling forward at `initial_speed_mps`."""
+        mujoco.mj_resetData(self.model, self.data)
+        if initial_speed_mps:
+            _, _, _, yaw = self.pose()
+            self._qvel_root[0] = initial_speed_mps * math.cos(yaw)
+            self._qvel_root[1] = initial_speed_mps * math.sin(yaw)
+            for dof in self._wheel_dofs:
+                self.data.qvel[dof] = initial_speed_mps / self.vehicle.wheel_radius_m
+        mujoco.mj_forward(self.model, self.data)
+
+    def run(self, controller: Controller, initial_speed_mps: float = 0.0) -> RunResult:
+        """Runs `controller` from the start until goal, abort or timeout."""
+        m, d, loop = self.model, self.data, self.loop
+        self.reset(initial_speed_mps)
+        controller.reset(self.course, self.paths)
+        delta = self.course.deviation_m
+        abort_dev = delta + loop.abort_deviation_extra_m
+        dt_ctrl = self.nstep * m.opt.timestep
+        timeout = loop.timeout_for(max(p.length_m for p in self.paths))
+        stall_ticks = max(1, round(loop.stall_window_s / dt_ctrl))
+        vehicle = self.vehicle
+        ctrl = d.ctrl
+        active = controller.active_path
+        path = self.paths[active]
+        hint = 0
+        max_dev = 0.0
+        wall = flipped = stalled = timed_out = reached = halted = False
+        replans = 0
+        best_progress, best_tick = 0.0, 0
+        rec = loop.record_traces
+        tr: dict[str, list[float]] = {
+            k: []
+            for k in (
+                "time_s",
+                "x_m",
+                "y_m",
+                "z_m",
+                "yaw_rad",
+                "speed_mps",
+                "cmd_speed_mps",
+                "cmd_yaw_rate_radps",
+                "deviation_m",
+                "progress_m",
+                "path",
+            )
+        }
+        reason = ""
+        tick = 0
+        t0 = time.perf_counter()
+        while True:
+            t = d.time
+            x, y, z, yaw = self.pose()
+            if controller.active_path != active:
+                active = controller.active_path
+                path = self.paths[active]
+                replans += 1
+                hint = -1
+                best_progress, best_tick = -math.inf, tick
+            hint = path.nearest_index(x, y, hint)
+            dev = path.distance_m(x, y, hint)
+            if dev > max_dev:
+                max_dev = dev
+            progress = path.s_m[hint]
+            if progress > best_progress + loop.stall_min_progress_m:
+                best_progress, best_tick = progress, tick
+            gx, gy = path.xs[-1] - x, path.ys[-1] - y
+            if gx * gx + gy * gy < loop.goal_radius_m**2 and hint >= len(path) - 1 - round(
+                2 * loop.goal_radius_m / loop.path_spacing_m
+            ):
+                reached = True
+                reason = ""
+                break
+            if d.sensordata[self._wall_adr] > 0.0:
+                wall = True
+                reason = "wall contact"
+                break
+            if self.tilt_rad() > loop.flip_tilt_rad:
+                flipped = True
+                reason = "flipped"
+                break
+            if dev > abort_dev:
+                reason = f"deviation {dev:.2f} m beyond abort limit {abort_dev:.2f} m"
+                break
+            if t > timeout:
+                timed_out = True
+                reason = "timeout"
+                break
+            speed = self.speed_mps()
+            obs = Observation(t, x, y, z, yaw, speed, hint, dev)
+            v_cmd, w_cmd = controller(obs)
+            if controller.halted is not None and abs(speed) < 0.05:
+                halted = True
+                reason = f"halted: {controller.halted}"
+                break
+            if tick - best_tick > stall_ticks and controller.halted is None:
+                stalled = True
+                reason = "stalled (no progress)"
+                break
+            wl, wr = wheel_speeds_radps(v_cmd, w_cmd, vehicle)
+            ctrl[0] = wl
+            ctrl[1] = wr
+            ctrl[2] = wl
+            ctrl[3] = wr
+            if rec:
+                for key, val in (
+                    ("time_s", t),
+                    ("x_m", x),
+                    ("y_m", y),
+                    ("z_m", z),
+                    ("yaw_rad", yaw),
+                    ("speed_mps", speed),
+                    ("cmd_speed_mps", v_cmd),
+                    ("cmd_yaw_rate_radps", w_cmd),
+                    ("deviation_m", dev),
+                    ("progress_m", progress),
+                    ("path", active),
+                ):
+                    tr[key].append(val)
+            mujoco.mj_step(m, d, self.nstep)
+            tick += 1
+        wall_time = time.perf_counter() - t0
+        traces = {k: np.asarray(v) for k, v in tr.items()} if rec else {}
+        return RunResult(
+            reached_goal=reached,
+            max_deviation_m=max_dev,
+            deviation_violation=max_dev > delta,
+            flipped=flipped,
+            stalled=stalled,
+            wall_contact=wall,
+            timed_out=timed_out,
+            halted=halted,
+            time_s=float(d.time),
+            sim_steps=tick * self.nstep,
+            timestep_s=float(m.opt.timestep),
+            wall_time_s=wall_time,
+            deviation_m=delta,
+            path_taken=self.course.paths[active].name,
+            replans=replans,
+            abort_reason=reason,
+            traces=traces,
+        )

@@ -1,0 +1,52 @@
+"""The narrow interface through which the planner sees the learned speed models.
+
+The planner (control layer) depends only on this protocol; `speed_models` (learning layer)
+implements it with numpy networks, and tests may implement it with plain functions.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Protocol
+
+
+@dataclasses.dataclass(frozen=True)
+class SpeedPrediction:
+    """One uncertainty-adjusted prediction (section V-D).
+
+    `value_mps` is the safe side of the K-sample distribution: mean - k*sigma where
+    over-prediction is unsafe (flat, downhill), mean + k*sigma where under-prediction is
+    unsafe (uphill), clipped to the vehicle's speed range. `in_domain` is False when an input
+    lay outside the training data; then `value_mps` is already made conservative and `note`
+    says which input and how.
+    """
+
+    value_mps: float
+    mean_mps: float
+    std_mps: float
+    in_domain: bool = True
+    note: str = ""
+
+
+class SpeedModels(Protocol):
+    """What the planner needs from the speed models."""
+
+    def lookahead_m(self, mu: float) -> float:
+        """Returns the reaction distance for friction `mu` (Table I, derived from data)."""
+        ...
+
+    def flat_max_speed(self, mu: float, turn_rad: float, delta_m: float) -> SpeedPrediction:
+        """Returns the maximum safe speed for a turn of `turn_rad` on `mu` within `delta_m`."""
+        ...
+
+    def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
+        """Returns the probability that the ramp can be crossed at some speed (< 0.5: no)."""
+        ...
+
+    def downhill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        """Returns the maximum safe speed down the ramp (angle_rad < 0)."""
+        ...
+
+    def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        """Returns the minimum safe speed up the ramp (angle_rad > 0)."""
+        ...

@@ -88,6 +88,28 @@ class ResampledPath:
             return self.nearest_index(x_m, y_m, hint=-1)
         return best
 
+    def walk(self, x_m: float, y_m: float, hint: int) -> int:
+        """Returns the local minimum of the distance to (x, y) reached by stepping from `hint`
+        to whichever neighbour is closer (2-3 distance evaluations per control tick)."""
+        if hint < 0:
+            return self.nearest_index(x_m, y_m)
+        xs, ys = self.xs, self.ys
+        last = len(xs) - 1
+        i = hint
+        d_i = (xs[i] - x_m) ** 2 + (ys[i] - y_m) ** 2
+        while i < last:
+            d_next = (xs[i + 1] - x_m) ** 2 + (ys[i + 1] - y_m) ** 2
+            if d_next >= d_i:
+                break
+            i, d_i = i + 1, d_next
+        if i == hint:
+            while i > 0:
+                d_prev = (xs[i - 1] - x_m) ** 2 + (ys[i - 1] - y_m) ** 2
+                if d_prev >= d_i:
+                    break
+                i, d_i = i - 1, d_prev
+        return i
+
     def distance_m(self, x_m: float, y_m: float, index: int) -> float:
         """Returns the distance from (x, y) to the polyline near point `index`."""
         xs, ys = self.xs, self.ys

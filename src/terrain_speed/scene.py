@@ -32,7 +32,7 @@ WALL_FRICTION = 0.5
 class PhysicsParams:
     """Simulation settings of the scene (see docs/physics.md for why each value)."""
 
-    timestep_s: float = 0.004  # 250 Hz physics; 5 steps per 50 Hz control tick
+    timestep_s: float = 0.002  # 500 Hz physics; 10 steps per 50 Hz control tick
     # Ground contact: a stiffer-than-default time constant (default 0.02 s) keeps the
     # 18.4 kg vehicle's static penetration below a millimetre at this timestep.
     ground_solref: tuple[float, float] = (0.01, 1.0)

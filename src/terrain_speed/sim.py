@@ -17,7 +17,7 @@ import numpy as np
 from terrain_speed.course import Course
 from terrain_speed.geometry import ResampledPath
 from terrain_speed.scene import PhysicsParams, build_model
-from terrain_speed.vehicle import WHEEL_NAMES, VehicleParams, wheel_speeds_radps
+from terrain_speed.vehicle import WHEEL_NAMES, VehicleParams
 
 
 @dataclasses.dataclass(frozen=True)
@@ -41,7 +41,7 @@ class LoopParams:
         return path_length_m / 0.1 + 30.0
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(slots=True)
 class Observation:
     """What a controller sees at one tick (all world frame, SI units)."""
 
@@ -217,63 +217,74 @@ class Simulation:
         dt_ctrl = self.nstep * m.opt.timestep
         timeout = loop.timeout_for(max(p.length_m for p in self.paths))
         stall_ticks = max(1, round(loop.stall_window_s / dt_ctrl))
-        vehicle = self.vehicle
+        stall_min = loop.stall_min_progress_m
+        goal_r2 = loop.goal_radius_m**2
+        goal_band = round(2 * loop.goal_radius_m / loop.path_spacing_m)
+        cos_flip = math.cos(loop.flip_tilt_rad)
+        # Body-frame wheel mapping: (v, omega) -> wheel rad/s, with the vehicle's limits.
+        inv_r = 1.0 / self.vehicle.wheel_radius_m
+        half_track = 0.5 * self.vehicle.effective_track_m
+        v_lim = self.vehicle.top_speed_mps
+        w_lim = self.vehicle.yaw_rate_limit_radps
         ctrl = d.ctrl
+        qpos, qvel = self._qpos_root, self._qvel_root
+        sensordata, wall_adr = d.sensordata, self._wall_adr
+        nstep = self.nstep
+        step = mujoco.mj_step
         active = controller.active_path
         path = self.paths[active]
+        s_m = path.s_m.tolist()
         hint = 0
         max_dev = 0.0
         wall = flipped = stalled = timed_out = reached = halted = False
         replans = 0
         best_progress, best_tick = 0.0, 0
         rec = loop.record_traces
-        tr: dict[str, list[float]] = {
-            k: []
-            for k in (
-                "time_s",
-                "x_m",
-                "y_m",
-                "z_m",
-                "yaw_rad",
-                "speed_mps",
-                "cmd_speed_mps",
-                "cmd_yaw_rate_radps",
-                "deviation_m",
-                "progress_m",
-                "path",
-            )
-        }
+        keys = (
+            "time_s",
+            "x_m",
+            "y_m",
+            "z_m",
+            "yaw_rad",
+            "speed_mps",
+            "cmd_speed_mps",
+            "cmd_yaw_rate_radps",
+            "deviation_m",
+            "progress_m",
+            "path",
+        )
+        rows: list[tuple[float, ...]] = []
         reason = ""
         tick = 0
         t0 = time.perf_counter()
         while True:
             t = d.time
-            x, y, z, yaw = self.pose()
+            x, y, z, qw, qx, qy, qz = qpos.tolist()
+            yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
             if controller.active_path != active:
                 active = controller.active_path
                 path = self.paths[active]
+                s_m = path.s_m.tolist()
                 replans += 1
                 hint = -1
                 best_progress, best_tick = -math.inf, tick
-            hint = path.nearest_index(x, y, hint)
+            # A cheap local walk every tick; the full window (hairpins) every 10th tick.
+            hint = path.nearest_index(x, y, hint) if tick % 10 == 0 else path.walk(x, y, hint)
             dev = path.distance_m(x, y, hint)
             if dev > max_dev:
                 max_dev = dev
-            progress = path.s_m[hint]
-            if progress > best_progress + loop.stall_min_progress_m:
+            progress = s_m[hint]
+            if progress > best_progress + stall_min:
                 best_progress, best_tick = progress, tick
             gx, gy = path.xs[-1] - x, path.ys[-1] - y
-            if gx * gx + gy * gy < loop.goal_radius_m**2 and hint >= len(path) - 1 - round(
-                2 * loop.goal_radius_m / loop.path_spacing_m
-            ):
+            if gx * gx + gy * gy < goal_r2 and hint >= len(s_m) - 1 - goal_band:
                 reached = True
-                reason = ""
                 break
-            if d.sensordata[self._wall_adr] > 0.0:
+            if sensordata[wall_adr] > 0.0:
                 wall = True
                 reason = "wall contact"
                 break
-            if self.tilt_rad() > loop.flip_tilt_rad:
+            if 1.0 - 2.0 * (qx * qx + qy * qy) < cos_flip:  # body up-axis vs vertical
                 flipped = True
                 reason = "flipped"
                 break
@@ -284,41 +295,39 @@ class Simulation:
                 timed_out = True
                 reason = "timeout"
                 break
-            speed = self.speed_mps()
-            obs = Observation(t, x, y, z, yaw, speed, hint, dev)
-            v_cmd, w_cmd = controller(obs)
-            if controller.halted is not None and abs(speed) < 0.05:
-                halted = True
-                reason = f"halted: {controller.halted}"
-                break
-            if tick - best_tick > stall_ticks and controller.halted is None:
+            vx, vy, vz = qvel[:3].tolist()
+            speed = (
+                vx * (1.0 - 2.0 * (qy * qy + qz * qz))
+                + vy * 2.0 * (qx * qy + qw * qz)
+                + vz * 2.0 * (qx * qz - qw * qy)
+            )
+            v_cmd, w_cmd = controller(Observation(t, x, y, z, yaw, speed, hint, dev))
+            if controller.halted is not None:
+                if abs(speed) < 0.05:
+                    halted = True
+                    reason = f"halted: {controller.halted}"
+                    break
+            elif tick - best_tick > stall_ticks:
                 stalled = True
                 reason = "stalled (no progress)"
                 break
-            wl, wr = wheel_speeds_radps(v_cmd, w_cmd, vehicle)
-            ctrl[0] = wl
-            ctrl[1] = wr
-            ctrl[2] = wl
-            ctrl[3] = wr
+            # Section III-A: v_L,R = v -/+ omega W / 2, over the wheel radius, within limits.
+            v = v_lim if v_cmd > v_lim else (-v_lim if v_cmd < -v_lim else v_cmd)
+            w = w_lim if w_cmd > w_lim else (-w_lim if w_cmd < -w_lim else w_cmd)
+            wl, wr = (v - half_track * w) * inv_r, (v + half_track * w) * inv_r
+            ctrl[:] = (wl, wr, wl, wr)  # WHEEL_NAMES order: FL, FR, RL, RR
             if rec:
-                for key, val in (
-                    ("time_s", t),
-                    ("x_m", x),
-                    ("y_m", y),
-                    ("z_m", z),
-                    ("yaw_rad", yaw),
-                    ("speed_mps", speed),
-                    ("cmd_speed_mps", v_cmd),
-                    ("cmd_yaw_rate_radps", w_cmd),
-                    ("deviation_m", dev),
-                    ("progress_m", progress),
-                    ("path", active),
-                ):
-                    tr[key].append(val)
-            mujoco.mj_step(m, d, self.nstep)
+                rows.append((t, x, y, z, yaw, speed, v_cmd, w_cmd, dev, progress, active))
+            step(m, d, nstep)
             tick += 1
         wall_time = time.perf_counter() - t0
-        traces = {k: np.asarray(v) for k, v in tr.items()} if rec else {}
+        traces = {}
+        if rec:
+            cols = np.asarray(rows, dtype=float).reshape(-1, len(keys))
+            traces = {k: cols[:, i] for i, k in enumerate(keys)}
+        info: dict[str, Any] = {}
+        if hasattr(controller, "decision_trace"):  # an explainable controller's decisions
+            info["decisions"] = controller.decision_trace()
         return RunResult(
             reached_goal=reached,
             max_deviation_m=max_dev,
@@ -329,7 +338,7 @@ class Simulation:
             timed_out=timed_out,
             halted=halted,
             time_s=float(d.time),
-            sim_steps=tick * self.nstep,
+            sim_steps=tick * nstep,
             timestep_s=float(m.opt.timestep),
             wall_time_s=wall_time,
             deviation_m=delta,
@@ -337,4 +346,5 @@ class Simulation:
             replans=replans,
             abort_reason=reason,
             traces=traces,
+            info=info,
         )

@@ -1,0 +1,99 @@
+"""Vehicle kinematics, scene building and the standalone MJCF export."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+import shapely
+
+from terrain_speed.course import load_course
+from terrain_speed.scene import build_model, to_mjcf, wall_segments
+from terrain_speed.vehicle import VehicleParams, wheel_speeds_radps
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "courses" / "example.yaml"
+
+
+def test_differential_drive_kinematics_section_3a():
+    p = VehicleParams()
+    wl, wr = wheel_speeds_radps(1.0, 0.0, p)
+    assert wl == wr == pytest.approx(1.0 / p.wheel_radius_m)
+    wl, wr = wheel_speeds_radps(0.0, 1.0, p)
+    # v_R - v_L = omega * W: the right side runs forward in a left (positive) turn.
+    assert (wr - wl) * p.wheel_radius_m == pytest.approx(p.effective_track_m)
+    # Limits: top speed and yaw-rate limit clip the command.
+    wl, wr = wheel_speeds_radps(5.0, 0.0, p)
+    assert wl * p.wheel_radius_m == pytest.approx(p.top_speed_mps)
+    wl, wr = wheel_speeds_radps(0.0, 100.0, p)
+    assert (wr - wl) * p.wheel_radius_m == pytest.approx(
+        p.effective_track_m * p.yaw_rate_limit_radps
+    )
+
+
+def test_vehicle_mass_matches_the_jackal():
+    model = build_model(load_course(EXAMPLE))
+    p = VehicleParams()
+    chassis = model.body("chassis").id
+    subtree = model.body_subtreemass[chassis]
+    assert subtree == pytest.approx(p.chassis_mass_kg + 4 * p.wheel_mass_kg)
+
+
+def test_params_hash_is_stable_and_sensitive():
+    assert VehicleParams().hash() == VehicleParams().hash()
+    assert VehicleParams().hash() != VehicleParams(wheel_torque_limit_nm=1.0).hash()
+
+
+def test_mjcf_export_loads_in_plain_mujoco(tmp_path):
+    xml = to_mjcf(load_course(EXAMPLE))
+    out = tmp_path / "scene.xml"
+    out.write_text(xml)
+    model = mujoco.MjModel.from_xml_path(str(out))
+    data = mujoco.MjData(model)
+    mujoco.mj_step(model, data, 100)
+    assert model.body("chassis") is not None
+    assert np.isfinite(data.qpos).all()
+
+
+def test_zone_friction_reaches_the_contact():
+    """The tyre touching a zone takes the zone's mu (ground geoms have contact priority)."""
+    course = load_course(EXAMPLE)
+    model = build_model(course)
+    zone_geoms = [i for i in range(model.ngeom) if model.geom(i).name.startswith("zone_")]
+    assert zone_geoms
+    assert all(model.geom_friction[i][0] == pytest.approx(0.05) for i in zone_geoms)
+    assert model.geom_friction[model.geom("floor").id][0] == pytest.approx(0.5)
+    assert all(
+        model.geom_priority[i] > model.geom_priority[model.geom("front_left_tyre").id]
+        for i in zone_geoms
+    )
+
+
+def test_walls_surround_the_corridor_union():
+    course = load_course(EXAMPLE)
+    segs = wall_segments(course)
+    corridor = course.corridor()
+    # Every wall point lies on the corridor's boundary, about delta from the nearest path.
+    for a, b in segs[::5]:
+        mid = 0.5 * (a + b)
+        d = min(p.line().distance(shapely.Point(mid)) for p in course.paths)
+        assert d == pytest.approx(course.deviation_m, abs=0.05)
+    assert corridor.area > 0
+    # Two paths around a block: the union has a hole, so there are inner walls too.
+    assert len(list(corridor.interiors)) == 1
+
+
+def test_ramp_and_raised_ground_heights():
+    course = load_course(EXAMPLE)
+    model = build_model(course)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    top = 3.0 * math.sin(0.4)
+    raised = [i for i in range(model.ngeom) if model.geom(i).name.startswith("raised_")]
+    assert raised
+    for i in raised:
+        z_top = data.geom_xpos[i][2] + model.geom_size[i][2]
+        assert z_top == pytest.approx(top, abs=1e-9)

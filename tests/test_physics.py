@@ -32,7 +32,8 @@ def test_slow_speed_completes_every_turn_on_every_mu(turn_deg, mu):
 
 @pytest.mark.slow
 def test_deviation_at_top_speed_grows_as_friction_falls():
-    devs = {mu: _flat(90, mu, 2.0).max_deviation_m for mu in PAPER_MUS}
+    # delta = 20 m (abort at 21 m) lets the slide-outs on ice show their real size.
+    devs = {mu: _flat(90, mu, 2.0, delta=20.0).max_deviation_m for mu in PAPER_MUS}
     # From mu = 0.5 down the growth is monotone; mu = 1.0 vs 0.5 is documented in physics.md
     # (skid-steer scrub resists yawing more on grippy ground), so it is compared to low mu.
     low = (0.5, 0.09, 0.05, 0.009)

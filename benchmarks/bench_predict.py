@@ -1,0 +1,102 @@
+"""Speed-model speed: one uncertainty-adjusted prediction (K = 10, numpy only) and training time.
+
+(a) Median latency of one call of each `LearnedSpeedModels` method on the shipped models, over
+    varied in-domain inputs: timed in blocks of 1000 calls, median over blocks. This part runs
+    before anything imports JAX, and checks that nothing did. Target: <= 30 us (issue 4, s. 5).
+(b) Wall time of training all four networks (`train.train_all`, JIT compilation included,
+    fresh process) on a labels directory. Target: <= 60 s.
+
+    .venv/bin/python benchmarks/bench_predict.py [--labels out/data/seed/labels]
+    (without real labels it trains on synthetic ones of the seed grid's shape)
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from terrain_speed.speed_models import LearnedSpeedModels
+
+TARGET_PREDICT_US = 30.0
+TARGET_TRAIN_S = 60.0
+BLOCK = 1000
+BLOCKS = 30
+
+
+def median_call_us(fn: Callable[..., object], args: list[tuple[float, float, float]]) -> float:
+    """Returns the median over blocks of the mean time of one call, microseconds."""
+    n = len(args)
+    per_block = []
+    for b in range(BLOCKS):
+        block = [args[(b * BLOCK + i) % n] for i in range(BLOCK)]
+        t0 = time.perf_counter()
+        for a in block:
+            fn(*a)
+        per_block.append((time.perf_counter() - t0) / BLOCK * 1e6)
+    return statistics.median(per_block)
+
+
+def bench_predict() -> dict[str, float]:
+    """Returns the median latency of each prediction method, microseconds."""
+    m = LearnedSpeedModels.load()
+    rng = np.random.default_rng(0)
+    flat = [
+        (float(10 ** rng.uniform(-2, 0)), float(rng.uniform(0, 2.8)), float(rng.uniform(0.5, 4)))
+        for _ in range(997)
+    ]
+    ramp = [
+        (float(rng.uniform(0.1, 1.0)), float(rng.uniform(0.4, 0.6)), float(rng.uniform(0.5, 3)))
+        for _ in range(997)
+    ]
+    down = [(mu, -a, length) for mu, a, length in ramp]
+    trav = [(length, a, mu) for mu, a, length in ramp]
+    out = {
+        "flat_max_speed": median_call_us(m.flat_max_speed, flat),
+        "downhill_max_speed": median_call_us(m.downhill_max_speed, down),
+        "uphill_min_speed": median_call_us(m.uphill_min_speed, ramp),
+        "ramp_traversable": median_call_us(m.ramp_traversable, trav),
+    }
+    assert "jax" not in sys.modules, "the runtime imported jax"
+    return out
+
+
+def bench_train(labels_dir: Path | None) -> tuple[float, str]:
+    """Returns (wall seconds to train all four networks, which labels)."""
+    from terrain_speed import train  # imports JAX: after the numpy-only part
+
+    with tempfile.TemporaryDirectory() as tmp:
+        if labels_dir is None or not (labels_dir / train.FLAT_LABELS).exists():
+            labels_dir, which = train.write_synthetic_labels(Path(tmp) / "labels"), "synthetic"
+        else:
+            which = str(labels_dir)
+        t0 = time.perf_counter()
+        train.train_all(labels_dir, Path(tmp) / "models")
+        return time.perf_counter() - t0, which
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--labels", type=Path, default=Path("out/data/seed/labels"))
+    parser.add_argument("--skip-train", action="store_true")
+    args = parser.parse_args()
+    print("(a) one adjusted prediction, K = 10, numpy only (median of blocks of 1000 calls)")
+    for name, us in bench_predict().items():
+        verdict = "ok" if us <= TARGET_PREDICT_US else "OVER TARGET"
+        print(f"  {name:20s} {us:6.1f} us   target <= {TARGET_PREDICT_US:g} us  {verdict}")
+    if args.skip_train:
+        return
+    wall_s, which = bench_train(args.labels)
+    verdict = "ok" if wall_s <= TARGET_TRAIN_S else "OVER TARGET"
+    print(f"(b) training all four networks on {which}: {wall_s:.1f} s (JIT included)")
+    print(f"    target <= {TARGET_TRAIN_S:g} s  {verdict}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,110 @@
+"""Sweep speed: seed flat + ramp wall time, and per-worker throughput vs raw `mj_step`.
+
+(a) Runs the seed flat and ramp presets with 2 workers into a scratch directory and prints
+    the wall time against the 3-minute target (issue 3, section 6).
+(b) In this one process, for a sample of seed trials: the physics steps per second of the
+    sweep's own trial code (`sweep.run_one`: model build, control loop, verdicts) against
+    `mujoco.mj_step(model, data, n)` on the same trial's model for the same number of steps,
+    interleaved trial by trial so background load hits both alike. Target: >= 85 %.
+
+    .venv/bin/python benchmarks/bench_sweep.py            # both (a few minutes)
+    .venv/bin/python benchmarks/bench_sweep.py --skip-seed  # (b) only (~20 s)
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+
+from terrain_speed.sim import Simulation
+from terrain_speed.sweep import SWEEP_LOOP, SweepSettings, load_grid, run_one, run_sweep
+from terrain_speed.trials import FlatTrial, RampTrial
+from terrain_speed.vehicle import wheel_speeds_radps
+
+TARGET_WALL_S = 180.0
+TARGET_RATIO = 0.85
+
+
+def seed_wall_time(workers: int) -> dict[str, float]:
+    """Returns wall seconds of the seed flat and ramp sweeps (fresh, no resume)."""
+    times = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        settings = SweepSettings(workers=workers, progress=False)
+        for kind in ("flat", "ramp"):
+            t0 = time.perf_counter()
+            s = run_sweep(kind, load_grid(kind, preset="seed"), Path(tmp), settings)
+            times[kind] = time.perf_counter() - t0
+            print(f"  {kind}: {s.trials} trials in {times[kind]:.1f} s ({s.trials_per_s:.1f}/s)")
+    return times
+
+
+def raw_steps_per_s(kind: str, inputs: dict[str, float], steps: int) -> float:
+    """Returns mj_step rate on the trial's own model, wheels at the commanded speed."""
+    if kind == "flat":
+        course = FlatTrial(inputs["turn_rad"], inputs["mu"], inputs["speed_mps"]).course()
+    else:
+        trial = RampTrial(inputs["length_m"], inputs["angle_rad"], inputs["mu"], 0.0)
+        course = trial.course()
+    sim = Simulation(course, loop=SWEEP_LOOP)
+    sim.reset(inputs["speed_mps"])
+    wl, wr = wheel_speeds_radps(inputs["speed_mps"], 0.0, sim.vehicle)
+    sim.data.ctrl[:] = [wl, wr, wl, wr]
+    t0 = time.perf_counter()
+    mujoco.mj_step(sim.model, sim.data, steps)
+    return steps / (time.perf_counter() - t0)
+
+
+def throughput(sample_every: int) -> None:
+    """Prints sweep vs raw steps/s over a sample of the seed trials."""
+    ratios, sweep_total, raw_total, steps_total = [], 0.0, 0.0, 0
+    for kind in ("flat", "ramp"):
+        trials = load_grid(kind, preset="seed").trials()[::sample_every]
+        grid = load_grid(kind, preset="seed")
+        for inputs in trials:
+            t0 = time.perf_counter()
+            row = run_one(kind, inputs, grid)  # everything a sweep worker does per trial
+            sweep_s = time.perf_counter() - t0
+            steps = int(row["sim_steps"])
+            if steps == 0:
+                continue
+            raw = raw_steps_per_s(kind, inputs, steps)
+            ratios.append((steps / sweep_s) / raw)
+            sweep_total += sweep_s
+            raw_total += steps / raw
+            steps_total += steps
+    print(f"  {len(ratios)} trials, {steps_total} physics steps")
+    print(f"  sweep worker: {steps_total / sweep_total:,.0f} steps/s (incl. model build, loop)")
+    print(f"  raw mj_step:  {steps_total / raw_total:,.0f} steps/s (same models, same steps)")
+    overall = raw_total / sweep_total
+    q = statistics.quantiles(ratios, n=4)
+    med = statistics.median(ratios)
+    print(
+        f"  ratio sweep/raw: overall {overall:.1%}, median per trial {med:.1%}"
+        f" (quartiles {q[0]:.1%} .. {q[2]:.1%}); target >= {TARGET_RATIO:.0%}"
+    )
+
+
+def main() -> None:
+    """Runs the benchmark."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--skip-seed", action="store_true", help="only the throughput ratio")
+    ap.add_argument("--sample-every", type=int, default=37, help="every n-th seed trial in (b)")
+    args = ap.parse_args()
+    print(f"(b) per-worker throughput vs raw mj_step (mujoco {mujoco.__version__})")
+    throughput(args.sample_every)
+    if not args.skip_seed:
+        print(f"(a) seed flat + ramp sweeps, {args.workers} workers")
+        times = seed_wall_time(args.workers)
+        total = sum(times.values())
+        print(f"  total {total:.1f} s; target <= {TARGET_WALL_S:.0f} s: "
+              f"{'met' if total <= TARGET_WALL_S else 'NOT met'}")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,98 @@
+"""Commands over the speed models: train, evaluate.
+
+JAX is imported only inside `train` and `evaluate` (evaluate retrains for cross-validation), so
+every other command starts without it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from terrain_speed.cli._app import InputError, app, print_json, user_errors
+from terrain_speed.speed_models import ModelFileError
+
+
+@contextmanager
+def _model_errors() -> Iterator[None]:
+    """Turns model-file, label and store errors into the CLI's error contract."""
+    from terrain_speed.sweep import StoreError
+    from terrain_speed.train import TrainingError
+
+    with user_errors():
+        try:
+            yield
+        except (ModelFileError, TrainingError, StoreError) as err:
+            raise InputError(err.problems) from None
+
+
+@app.command()
+def train(
+    labels_dir: Path = typer.Argument(
+        ..., help="Labels directory (flat_labels.parquet, ramp_labels.parquet, lookahead.json)."
+    ),
+    out: Path = typer.Option(..., "--out", help="Models directory to write."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the initial weights and training noise."),
+    steps: int = typer.Option(4000, "--steps", help="Full-batch Adam steps per network."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Train the four speed networks (sections V-B-2, V-C-2, V-C-3) and write the model set."""
+    with _model_errors():
+        from terrain_speed.train import TrainSettings, train_all
+
+        t0 = time.perf_counter()
+        if steps < 1:
+            raise InputError(f"--steps: {steps} must be >= 1")
+        trained = train_all(labels_dir, out, TrainSettings(seed=seed, steps=steps))
+        wall_s = time.perf_counter() - t0
+    summary = {
+        "models_dir": str(out),
+        "wall_s": round(wall_s, 2),
+        "networks": {
+            n: {"wall_s": round(t.wall_s, 2), **t.metadata["metrics"]} for n, t in trained.items()
+        },
+    }
+    if json_out:
+        print_json(summary)
+        return
+    table = Table(title=f"trained {len(trained)} networks into {out} in {wall_s:.1f} s")
+    table.add_column("network")
+    table.add_column("rows")
+    table.add_column("wall s")
+    table.add_column("metrics")
+    for n, t in trained.items():
+        m = dict(t.metadata["metrics"])
+        rows = m.pop("rows")
+        table.add_row(n, str(rows), f"{t.wall_s:.1f}", ", ".join(f"{k}={v}" for k, v in m.items()))
+    Console().print(table)
+
+
+@app.command()
+def evaluate(
+    models_dir: Path = typer.Argument(..., help="Models directory (as written by train)."),
+    labels_dir: Path = typer.Argument(..., help="Labels directory to evaluate against."),
+    out: Path = typer.Option(
+        Path("out/evaluate"), "--out", help="Where to write evaluation.json and the figures."
+    ),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Unsafe shares before/after the 2-sigma adjustment, traversability errors and CV, Fig. 7/8."""
+    with _model_errors():
+        from terrain_speed.evaluate import evaluate as run_evaluation
+
+        report = run_evaluation(models_dir, labels_dir, out)
+    if json_out:
+        print_json(report)
+        return
+    table = Table(title=f"evaluation of {models_dir} on {labels_dir}", show_header=False)
+    for key, value in report.items():
+        if key != "figures":
+            table.add_row(key, str(value))
+    Console().print(table)
+    print(f"wrote {out}/evaluation.json and {len(report.get('figures', []))} figures")

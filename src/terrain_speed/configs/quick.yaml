@@ -1,0 +1,16 @@
+# A small grid for tests and smoke runs (same trial set-ups as the seed preset).
+flat:  # 3 turns x 2 mu x 4 speeds = 24 trials
+  turn_deg: [0, 90, 150]
+  mu: [1.0, 0.05]
+  speed_mps: [0.4, 1.0, 1.6, 2.0]
+  delta_m: 4.0
+ramp:  # 2 lengths x 2 angles x 2 mu x 5 speeds = 40 trials
+  length_m: [1.0, 3.0]
+  angle_rad: [0.6, -0.6]
+  mu: [0.09, 1.0]
+  speed_mps: {start: 0.2, stop: 2.0, step: 0.45}
+  delta_m: 1.0
+stopping:
+  mu: [1.0, 0.2, 0.04, 0.009]
+  speed_mps: 2.0
+  max_time_s: 60.0

@@ -1,0 +1,342 @@
+"""Evaluating a model set against labels: unsafe shares, margins, traversability CV, Fig. 7/8.
+
+- flat and downhill: share of predictions above the measured max safe speed (unsafe), for the
+  noiseless ("raw") prediction and for the K-sample mean - 2 sigma ("adjusted", section V-D),
+  and the mean margin given away (measured - adjusted where the adjusted one is slower);
+- uphill: the same against the measured min safe speed, below it being unsafe;
+- traversability: false positives and negatives on the training points (section V-C-2: the
+  paper had one of each over 161 points) and the error share under k-fold cross-validation;
+- figures: Fig. 7 (traversability, data vs prediction) and Fig. 8 (noisy predictions, raw
+  and adjusted, against the data).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from terrain_speed import speed_models as sm
+from terrain_speed import train
+from terrain_speed.labels import write_json
+
+REPORT_FILE = "evaluation.json"
+FIG7_FILE = "fig7_traversability.png"
+FIG8_FLAT_FILE = "fig8_flat.png"
+FIG8_RAMP_FILE = "fig8_ramps.png"
+# A prediction counts as above (below) a measured speed only beyond float noise of the grid.
+_TOL_MPS = 1e-6
+
+
+@dataclasses.dataclass(frozen=True)
+class EvaluateSettings:
+    """How an evaluation is run."""
+
+    cv_folds: int = 5  # k of the k-fold cross-validation of traversability
+    seed: int = 0  # seeds the noise of the K-sample predictions and the fold split
+    uncertainty: sm.UncertaintySettings = sm.UncertaintySettings()
+
+
+@dataclasses.dataclass(frozen=True)
+class SpeedCheck:
+    """Predictions of one speed network on its label rows."""
+
+    x_raw: np.ndarray  # (N, 3) raw inputs
+    measured_mps: np.ndarray  # (N,) the label (not clipped to the output range)
+    raw_mps: np.ndarray  # (N,) noiseless prediction
+    samples_mps: np.ndarray  # (N, K) noisy predictions
+    adjusted_mps: np.ndarray  # (N,) mean -/+ m sigma, clipped to the output range
+    side: float  # -1: over-prediction unsafe (max speed); +1: under-prediction unsafe
+
+    def unsafe(self, pred: np.ndarray) -> np.ndarray:
+        """Returns which predictions lie on the unsafe side of the measured speed."""
+        if self.side < 0:
+            return pred > self.measured_mps + _TOL_MPS
+        return pred < self.measured_mps - _TOL_MPS
+
+    def summary(self, prefix: str) -> dict[str, Any]:
+        """Returns the shares and margins of this check under `prefix`_ keys."""
+        given_away = np.maximum(0.0, self.side * (self.adjusted_mps - self.measured_mps))
+        return {
+            f"{prefix}_rows": int(len(self.measured_mps)),
+            f"{prefix}_unsafe_raw": _share(self.unsafe(self.raw_mps)),
+            f"{prefix}_unsafe_adjusted": _share(self.unsafe(self.adjusted_mps)),
+            f"{prefix}_margin_mps": round(float(np.mean(given_away)), 4)
+            if len(given_away)
+            else 0.0,
+            f"{prefix}_mae_raw_mps": round(
+                float(np.mean(np.abs(self.raw_mps - self.measured_mps))), 4
+            )
+            if len(self.measured_mps)
+            else 0.0,
+        }
+
+
+def _share(flags: np.ndarray) -> float:
+    return round(float(np.mean(flags)), 4) if len(flags) else 0.0
+
+
+def _measured(name: str, labels: train.Labels) -> tuple[np.ndarray, np.ndarray]:
+    """Returns a network's raw inputs and its labels as measured (0.0 kept, not clipped)."""
+    x_raw, _ = train.network_data(name, labels)
+    if name == "flat":
+        return x_raw, labels.flat["max_safe_speed_mps"].astype(np.float64)
+    r = labels.ramp
+    sign = -1.0 if name == "downhill" else 1.0
+    col = train.SPECS[name].target
+    keep = (np.sign(r["angle_rad"]) == sign) & r["traversable"].astype(bool) & np.isfinite(r[col])
+    return x_raw, r[col][keep].astype(np.float64)
+
+
+def speed_check(
+    net: sm.Network, name: str, labels: train.Labels, settings: EvaluateSettings
+) -> SpeedCheck:
+    """Runs one speed network on its label rows, raw and K-sample adjusted."""
+    x_raw, measured = _measured(name, labels)
+    side = -1.0 if train.SPECS[name].unsafe_side == "over" else 1.0
+    rng = np.random.default_rng([settings.seed, sm.NETWORK_NAMES.index(name)])
+    u = settings.uncertainty
+    samples = net.samples(x_raw, u.samples, rng)  # (N, K)
+    adjusted, _, _ = sm.adjust_samples(net, samples, u.std_multiple, side)
+    return SpeedCheck(x_raw, measured, net.point(x_raw), samples, adjusted, side)
+
+
+def traversable_prob(
+    net: sm.Network, x_raw: np.ndarray, k: int, rng: np.random.Generator
+) -> np.ndarray:
+    """Returns the mean probability over K noisy copies per row, as `ramp_traversable` does."""
+    return net.samples(x_raw, k, rng).mean(axis=1)
+
+
+def cross_validate_traversability(
+    labels: train.Labels, train_settings: train.TrainSettings, settings: EvaluateSettings
+) -> dict[str, Any]:
+    """Returns k-fold CV errors of the traversability network (retrained per fold)."""
+    x_raw, y = train.network_data("traversability", labels)
+    n = len(y)
+    folds = np.array_split(
+        np.random.default_rng(settings.seed).permutation(n), min(settings.cv_folds, n)
+    )
+    predicted = np.zeros(n, bool)
+    rng = np.random.default_rng([settings.seed, 99])
+    for i, held in enumerate(folds):
+        mask = np.ones(n, bool)
+        mask[held] = False
+        net, _, _, _ = train.fit_rows(
+            "traversability", x_raw, y, train_settings, labels, mask, fold=i + 1
+        )
+        predicted[held] = (
+            traversable_prob(net, x_raw[held], settings.uncertainty.samples, rng) >= 0.5
+        )
+    truth = y >= 0.5
+    errors = predicted != truth
+    return {
+        "traversability_cv_folds": len(folds),
+        "traversability_cv_fp": int(np.sum(predicted & ~truth)),
+        "traversability_cv_fn": int(np.sum(~predicted & truth)),
+        "traversability_cv_error": _share(errors),
+    }
+
+
+def _train_settings_of(net: sm.Network) -> train.TrainSettings:
+    """Returns the training settings recorded in a model file (CV retrains with the same)."""
+    recorded = net.metadata.get("training", {})
+    fields = {f.name for f in dataclasses.fields(train.TrainSettings)}
+    return train.TrainSettings(**{k: v for k, v in recorded.items() if k in fields})
+
+
+def evaluate(
+    models_dir: Path | None,
+    labels_dir: Path,
+    out_dir: Path | None = None,
+    settings: EvaluateSettings | None = None,
+) -> dict[str, Any]:
+    """Evaluates a model set on a labels directory; writes the report and figures to `out_dir`."""
+    settings = settings or EvaluateSettings()
+    models = sm.LearnedSpeedModels.load(models_dir, settings.uncertainty)
+    labels = train.load_labels(labels_dir)
+    report: dict[str, Any] = {
+        "models_dir": str(models.source),
+        "labels_dir": str(labels.directory),
+        # False: these labels are not the ones the models were trained on (a hold-out test).
+        "labels_match_training": models.networks["flat"].metadata.get("labels_sha256")
+        == labels.sha256,
+        "samples": settings.uncertainty.samples,
+        "std_multiple": settings.uncertainty.std_multiple,
+    }
+    checks = {
+        n: speed_check(models.networks[n], n, labels, settings)
+        for n in ("flat", "downhill", "uphill")
+    }
+    for n, c in checks.items():
+        report |= c.summary(n)
+    report["flat_rows_measured_zero"] = int(np.sum(checks["flat"].measured_mps <= 0.0))
+
+    trav = models.networks["traversability"]
+    x_raw, y = train.network_data("traversability", labels)
+    rng = np.random.default_rng([settings.seed, sm.NETWORK_NAMES.index("traversability")])
+    prob = traversable_prob(trav, x_raw, settings.uncertainty.samples, rng)
+    pred, truth = prob >= 0.5, y >= 0.5
+    report |= {
+        "traversability_rows": int(len(y)),
+        "traversability_fp": int(np.sum(pred & ~truth)),
+        "traversability_fn": int(np.sum(~pred & truth)),
+    }
+    report |= cross_validate_traversability(labels, _train_settings_of(trav), settings)
+    report["targets"] = {
+        "flat_unsafe_adjusted_max": 0.02,
+        "downhill_unsafe_adjusted_max": 0.02,
+        "traversability_cv_error_max": 0.03,
+        "met": bool(
+            report["flat_unsafe_adjusted"] <= 0.02
+            and report["downhill_unsafe_adjusted"] <= 0.02
+            and report["traversability_cv_error"] <= 0.03
+        ),
+    }
+    if out_dir is not None:
+        out_dir = Path(out_dir)
+        figures = write_figures(out_dir, checks, x_raw, truth, pred)
+        report["figures"] = [str(p) for p in figures]
+        write_json(out_dir / REPORT_FILE, report)
+    return report
+
+
+# --- figures ----------------------------------------------------------------------------------
+
+
+def write_figures(
+    out_dir: Path,
+    checks: dict[str, SpeedCheck],
+    trav_x: np.ndarray,
+    truth: np.ndarray,
+    pred: np.ndarray,
+) -> list[Path]:
+    """Writes the Fig. 7 and Fig. 8 equivalents as PNGs; returns their paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [out_dir / FIG7_FILE, out_dir / FIG8_FLAT_FILE, out_dir / FIG8_RAMP_FILE]
+
+    # Fig. 7: traversability per mu, data (top) vs prediction (bottom), length x signed angle.
+    mus = sorted(set(trav_x[:, 2].tolist()))
+    fig, axes = plt.subplots(
+        2, len(mus), figsize=(4 * len(mus), 7), squeeze=False, sharex=True, sharey=True
+    )
+    for j, mu in enumerate(mus):
+        rows = np.isclose(trav_x[:, 2], mu)
+        for i, (flags, title) in enumerate(((truth, "data"), (pred, "prediction"))):
+            ax = axes[i, j]
+            for ok, marker, colour, label in (
+                (True, "o", "tab:green", "traversable"),
+                (False, "x", "tab:red", "not"),
+            ):
+                sel = rows & (flags == ok)
+                ax.scatter(trav_x[sel, 0], trav_x[sel, 1], marker=marker, c=colour, label=label)
+            if i == 1:
+                wrong = rows & (pred != truth)
+                ax.scatter(
+                    trav_x[wrong, 0],
+                    trav_x[wrong, 1],
+                    s=180,
+                    facecolors="none",
+                    edgecolors="k",
+                    label="misclassified",
+                )
+            ax.set_title(f"{title}, mu = {mu:g}")
+            ax.set_xlabel("ramp length (m)")
+            ax.set_ylabel("ramp angle (rad)")
+    axes[1, 0].legend(loc="best", fontsize=8)
+    fig.suptitle("Fig. 7 equivalent: ramp traversability, training data vs network")
+    fig.tight_layout()
+    fig.savefig(_tmp(paths[0]), dpi=90, format="png")
+    plt.close(fig)
+    _commit(paths[0])
+
+    # Fig. 8 (flat): max safe speed vs turn angle per mu for two deltas.
+    flat = checks["flat"]
+    mus = sorted(set(flat.x_raw[:, 0].tolist()), reverse=True)
+    deltas = sorted(set(flat.x_raw[:, 2].tolist()))
+    show = sorted({deltas[0], deltas[-1]})
+    fig, axes = plt.subplots(
+        len(show), len(mus), figsize=(3.6 * len(mus), 3.2 * len(show)), squeeze=False, sharey=True
+    )
+    for i, d in enumerate(show):
+        for j, mu in enumerate(mus):
+            ax = axes[i, j]
+            rows = np.isclose(flat.x_raw[:, 0], mu) & np.isclose(flat.x_raw[:, 2], d)
+            turn_deg = np.degrees(flat.x_raw[rows, 1])
+            order = np.argsort(turn_deg)
+            k = flat.samples_mps.shape[1]
+            ax.scatter(
+                np.repeat(turn_deg, k),
+                flat.samples_mps[rows].ravel(),
+                s=4,
+                c="tab:purple",
+                alpha=0.4,
+                label="noisy predictions",
+            )
+            ax.plot(
+                turn_deg[order],
+                flat.measured_mps[rows][order],
+                "ks-",
+                ms=3,
+                label="measured max safe",
+            )
+            ax.plot(
+                turn_deg[order],
+                flat.adjusted_mps[rows][order],
+                "-",
+                c="tab:green",
+                lw=2,
+                label="adjusted (mean - 2 sigma)",
+            )
+            ax.set_title(f"mu = {mu:g}, delta = {d:g} m", fontsize=9)
+            ax.set_xlabel("turn angle (deg)")
+            ax.set_ylim(0, 2.1)
+    axes[0, 0].set_ylabel("speed (m/s)")
+    axes[0, 0].legend(loc="lower left", fontsize=7)
+    fig.suptitle("Fig. 8 equivalent: flat network, noisy and adjusted predictions against the data")
+    fig.tight_layout()
+    fig.savefig(_tmp(paths[1]), dpi=90, format="png")
+    plt.close(fig)
+    _commit(paths[1])
+
+    # Fig. 8 (ramps): predicted vs measured bound, downhill and uphill.
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.5), squeeze=False)
+    for ax, name in zip(axes[0], ("downhill", "uphill"), strict=True):
+        c = checks[name]
+        k = c.samples_mps.shape[1]
+        ax.scatter(
+            np.repeat(c.measured_mps, k),
+            c.samples_mps.ravel(),
+            s=4,
+            c="tab:purple",
+            alpha=0.4,
+            label="noisy predictions",
+        )
+        ax.scatter(c.measured_mps, c.adjusted_mps, s=14, c="tab:green", label="adjusted")
+        ax.plot([0, 2.1], [0, 2.1], "k--", lw=1)
+        unsafe = "above" if c.side < 0 else "below"
+        ax.set_title(f"{name}: unsafe {unsafe} the diagonal", fontsize=10)
+        ax.set_xlabel("measured bound (m/s)")
+        ax.set_ylabel("predicted bound (m/s)")
+        ax.legend(loc="best", fontsize=8)
+    fig.suptitle("Fig. 8 equivalent: ramp speed bounds")
+    fig.tight_layout()
+    fig.savefig(_tmp(paths[2]), dpi=90, format="png")
+    plt.close(fig)
+    _commit(paths[2])
+    return paths
+
+
+def _tmp(path: Path) -> Path:
+    return path.with_name(f".{path.name}.tmp")
+
+
+def _commit(path: Path) -> None:
+    _tmp(path).replace(path)

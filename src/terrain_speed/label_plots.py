@@ -1,0 +1,138 @@
+"""Figures of the labels: max safe speed vs turn angle (the paper's Fig. 4), ramp outcome map."""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only; no display on a headless machine
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+
+from terrain_speed.labels import DELTAS_M, flat_labels  # noqa: E402
+from terrain_speed.sweep import StoreError, load_sweep  # noqa: E402
+
+# Ramp outcome classes, in colour-map order.
+OUTCOMES = ("success", "flipped", "stalled", "other failure")
+OUTCOME_COLOURS = ("#4caf50", "#d32f2f", "#ffb300", "#9e9e9e")
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    fig.savefig(tmp, dpi=120)
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path
+
+
+def plot_max_safe_speed(label_rows: Sequence[dict[str, Any]]) -> Figure:
+    """Returns Fig. 4's equivalent: one panel per mu, max safe speed vs turn, a line per delta."""
+    mus = sorted({r["mu"] for r in label_rows}, reverse=True)
+    deltas = sorted({r["delta_m"] for r in label_rows})
+    fig, axes = plt.subplots(1, len(mus), figsize=(3.2 * len(mus), 3.4), sharey=True)
+    axes = np.atleast_1d(axes)
+    colours = plt.get_cmap("viridis")(np.linspace(0, 0.9, len(deltas)))
+    for ax, mu in zip(axes, mus, strict=True):
+        for colour, d in zip(colours, deltas, strict=True):
+            rs = sorted((r for r in label_rows if r["mu"] == mu and r["delta_m"] == d),
+                        key=lambda r: r["turn_rad"])  # fmt: skip
+            turn_deg = [math.degrees(r["turn_rad"]) for r in rs]
+            ax.plot(turn_deg, [r["max_safe_speed_mps"] for r in rs], "o-", ms=3,
+                    color=colour, label=f"δ = {d:g} m")  # fmt: skip
+        ax.set_title(f"μ = {mu:g}")
+        ax.set_xlabel("turn angle ψ (deg)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("max safe speed (m/s)")
+    axes[-1].legend(fontsize=7, loc="upper right")
+    fig.suptitle("Maximum safe speed vs turn angle (cf. paper Fig. 4)")
+    fig.tight_layout()
+    return fig
+
+
+def ramp_outcome(row: dict[str, Any]) -> int:
+    """Returns the index into OUTCOMES of one ramp run."""
+    if row["success"]:
+        return 0
+    if row["flipped"]:
+        return 1
+    if row["stalled"]:
+        return 2
+    return 3
+
+
+def _cell_extent(xs: Sequence[float], ys: Sequence[float]) -> tuple[float, ...]:
+    """Returns imshow's extent with each tested value at the centre of its cell."""
+
+    def edges(v: Sequence[float]) -> tuple[float, float]:
+        half = (v[-1] - v[0]) / (len(v) - 1) / 2 if len(v) > 1 else 0.5 * max(abs(v[0]), 0.1)
+        return v[0] - half, v[-1] + half
+
+    return (*edges(xs), *edges(ys))
+
+
+def plot_ramp_outcomes(rows: Sequence[dict[str, Any]]) -> Figure:
+    """Returns the ramp outcome map: a panel per (mu, angle), length x speed cells."""
+    mus = sorted({r["mu"] for r in rows})
+    angles = sorted({r["angle_rad"] for r in rows})
+    lengths = sorted({r["length_m"] for r in rows})
+    speeds = sorted({r["speed_mps"] for r in rows})
+    fig, axes = plt.subplots(
+        len(mus), len(angles), figsize=(1.9 * len(angles) + 1, 1.8 * len(mus) + 1),
+        sharex=True, sharey=True, squeeze=False,
+    )  # fmt: skip
+    cmap = ListedColormap(OUTCOME_COLOURS)
+    cell = {(r["mu"], r["angle_rad"], r["length_m"], r["speed_mps"]): r for r in rows}
+    for i, mu in enumerate(mus):
+        for j, a in enumerate(angles):
+            grid = np.full((len(lengths), len(speeds)), np.nan)
+            for li, L in enumerate(lengths):
+                for si, v in enumerate(speeds):
+                    r = cell.get((mu, a, L, v))
+                    if r is not None:
+                        grid[li, si] = ramp_outcome(r)
+            ax = axes[i, j]
+            ax.imshow(
+                grid, cmap=cmap, vmin=-0.5, vmax=len(OUTCOMES) - 0.5, origin="lower",
+                aspect="auto",
+                extent=_cell_extent(speeds, lengths),
+            )  # fmt: skip
+            if i == 0:
+                ax.set_title(f"{a:+g} rad", fontsize=8)
+            if j == 0:
+                ax.set_ylabel(f"μ={mu:g}\nlength (m)", fontsize=8)
+            if i == len(mus) - 1:
+                ax.set_xlabel("speed (m/s)", fontsize=8)
+            ax.tick_params(labelsize=7)
+    fig.legend(
+        handles=[Patch(color=c, label=n) for n, c in zip(OUTCOMES, OUTCOME_COLOURS, strict=True)],
+        loc="lower center", ncol=len(OUTCOMES), fontsize=8,
+    )  # fmt: skip
+    fig.suptitle("Ramp outcomes: + climbs, - descends (rows μ, columns angle)")
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    return fig
+
+
+def plot_all(data_dir: Path, out_dir: Path) -> list[Path]:
+    """Writes every figure the sweeps in `data_dir` allow; returns their paths."""
+    data_dir, out_dir = Path(data_dir), Path(out_dir)
+    paths = []
+    if (data_dir / "flat.parquet").exists():
+        table, _ = load_sweep(data_dir, "flat")
+        labels = flat_labels(table.to_pylist(), DELTAS_M).to_pylist()
+        paths.append(_save(plot_max_safe_speed(labels), out_dir / "max_safe_speed_vs_turn.png"))
+    if (data_dir / "ramp.parquet").exists():
+        table, _ = load_sweep(data_dir, "ramp")
+        paths.append(_save(plot_ramp_outcomes(table.to_pylist()), out_dir / "ramp_outcomes.png"))
+    if not paths:
+        raise StoreError(f"{data_dir}: (directory): no flat or ramp .parquet sweep to plot")
+    return paths

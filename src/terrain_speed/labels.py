@@ -1,0 +1,255 @@
+"""Training labels from the sweeps: delta post-processing, ramp speed bands, look-ahead table.
+
+- Flat (section V-B-1): every flat run is judged against each delta in `DELTAS_M` (a run
+  records its maximum deviation, so one run at delta = 4 m can be judged at any smaller delta)
+  and the maximum safe speed of each (turn, mu, delta) is the largest tested speed such that it
+  and every slower tested speed succeed.
+- Ramp (section V-C-3): per (length, angle, mu), traversable at any tested speed, and the ends
+  of the longest contiguous run of successful speeds (ties to the faster run): the minimum
+  safe speed matters uphill, the maximum downhill.
+- Look-ahead (section V-B-3, Table I): from stopping distances at top speed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+from collections import defaultdict
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+
+from terrain_speed.sweep import StoreError, load_sweep, write_table
+
+DELTAS_M = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0)  # section V-B-1
+# Table I of the paper: (mu_min, mu_max, look-ahead); mu_max None is unbounded.
+PAPER_TABLE_I = ((0.2, None, 2.5), (0.04, 0.2, 5.0), (0.009, 0.04, 10.0), (0.0, 0.009, 15.0))
+LOOKAHEAD_ROUND_M = 0.5
+LOOKAHEAD_RULE = (
+    "look-ahead of a mu bin = stopping distance from top speed at the bin's lowest mu "
+    "(log-log interpolation between measured mus; the open lowest bin uses the lowest "
+    "measured mu), rounded up to 0.5 m"
+)
+
+
+def flat_success(row: dict[str, Any], delta_m: float) -> bool:
+    """Returns the verdict of a flat run judged at `delta_m` (the team's data contract)."""
+    return bool(
+        row["reached_goal"]
+        and not row["flipped"]
+        and not row["stalled"]
+        and not row["wall_contact"]
+        and row["max_deviation_m"] <= delta_m
+    )
+
+
+def max_safe_speed(speeds_mps: Sequence[float], ok: Sequence[bool]) -> float:
+    """Returns the largest speed such that it and every slower speed succeed (0.0 if none)."""
+    best = 0.0
+    for v, good in sorted(zip(speeds_mps, ok, strict=True)):
+        if not good:
+            break
+        best = v
+    return best
+
+
+def safe_band(speeds_mps: Sequence[float], ok: Sequence[bool]) -> tuple[float, float] | None:
+    """Returns (min, max) of the longest contiguous run of successes, ties to the faster."""
+    best: tuple[int, float, float] | None = None  # (length, lo, hi)
+    run: list[float] = []
+    for v, good in [*sorted(zip(speeds_mps, ok, strict=True)), (math.inf, False)]:
+        if good:
+            run.append(v)
+            continue
+        if run and (best is None or len(run) >= best[0]):  # >=: a later run is faster
+            best = (len(run), run[0], run[-1])
+        run = []
+    return None if best is None else (best[1], best[2])
+
+
+def flat_labels(rows: Sequence[dict[str, Any]], deltas_m: Sequence[float] = DELTAS_M) -> pa.Table:
+    """Returns max safe speed per (turn, mu, delta) for every delta up to the runs' own."""
+    groups: dict[tuple[float, float], list[dict[str, Any]]] = defaultdict(list)
+    for r in rows:
+        groups[(r["turn_rad"], r["mu"])].append(r)
+    out = []
+    for (turn, mu), rs in sorted(groups.items()):
+        run_delta = min(r["delta_m"] for r in rs)
+        speeds = [r["speed_mps"] for r in rs]
+        for d in deltas_m:
+            if d > run_delta + 1e-9:  # a run aborted past its own delta says nothing beyond
+                continue
+            ok = [flat_success(r, d) for r in rs]
+            out.append(
+                {
+                    "turn_rad": turn,
+                    "mu": mu,
+                    "delta_m": d,
+                    "max_safe_speed_mps": max_safe_speed(speeds, ok),
+                    "n_speeds": len(rs),
+                }
+            )
+    schema = pa.schema(
+        [
+            ("turn_rad", pa.float64()),
+            ("mu", pa.float64()),
+            ("delta_m", pa.float64()),
+            ("max_safe_speed_mps", pa.float64()),
+            ("n_speeds", pa.int64()),
+        ]
+    )
+    return pa.Table.from_pylist(out, schema=schema)
+
+
+def ramp_labels(rows: Sequence[dict[str, Any]]) -> pa.Table:
+    """Returns traversability and the safe speed band per (length, angle, mu)."""
+    groups: dict[tuple[float, float, float], list[dict[str, Any]]] = defaultdict(list)
+    for r in rows:
+        groups[(r["length_m"], r["angle_rad"], r["mu"])].append(r)
+    out = []
+    for (length, angle, mu), rs in sorted(groups.items()):
+        band = safe_band([r["speed_mps"] for r in rs], [bool(r["success"]) for r in rs])
+        out.append(
+            {
+                "length_m": length,
+                "angle_rad": angle,
+                "mu": mu,
+                "traversable": band is not None,
+                "min_safe_speed_mps": math.nan if band is None else band[0],
+                "max_safe_speed_mps": math.nan if band is None else band[1],
+                "n_speeds": len(rs),
+            }
+        )
+    schema = pa.schema(
+        [
+            ("length_m", pa.float64()),
+            ("angle_rad", pa.float64()),
+            ("mu", pa.float64()),
+            ("traversable", pa.bool_()),
+            ("min_safe_speed_mps", pa.float64()),
+            ("max_safe_speed_mps", pa.float64()),
+            ("n_speeds", pa.int64()),
+        ]
+    )
+    return pa.Table.from_pylist(out, schema=schema)
+
+
+def stopping_distance_at(stopping: Sequence[tuple[float, float]], mu: float) -> float:
+    """Returns the stopping distance at `mu`, log-log interpolated (clamped at the ends)."""
+    pts = sorted((m, d) for m, d in stopping)
+    log_mu = np.log([m for m, _ in pts])
+    log_d = np.log([max(d, 1e-6) for _, d in pts])
+    return float(np.exp(np.interp(math.log(mu), log_mu, log_d)))
+
+
+def lookahead_table(stopping_rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Returns the look-ahead table by the paper's Table I bins, from measured distances."""
+    good = [r for r in stopping_rows if not r["error"] and r["stopping_distance_m"] > 0]
+    if not good:
+        raise StoreError("stopping sweep: no usable stopping trial (all failed)")
+    stopping = sorted((float(r["mu"]), float(r["stopping_distance_m"])) for r in good)
+    lowest = stopping[0][0]
+    bins = []
+    for lo, hi, paper in PAPER_TABLE_I:
+        at_mu = lo if lo > 0 else lowest
+        dist = stopping_distance_at(stopping, at_mu)
+        bins.append(
+            {
+                "mu_min": lo,
+                "mu_max": hi,
+                "lookahead_m": math.ceil(dist / LOOKAHEAD_ROUND_M - 1e-9) * LOOKAHEAD_ROUND_M,
+                "paper_lookahead_m": paper,
+                "at_mu": at_mu,
+                "stopping_distance_m": round(dist, 4),
+            }
+        )
+    not_stopped = sorted(float(r["mu"]) for r in good if not r["stopped"])
+    return {
+        "rule": LOOKAHEAD_RULE,
+        "speed_mps": float(good[0]["speed_mps"]),
+        "bins": bins,
+        "stopping": [[m, round(d, 4)] for m, d in stopping],
+        # Runs still rolling at the time limit: their distance is a lower bound.
+        "not_stopped_mu": not_stopped,
+    }
+
+
+def write_json(path: Path, obj: dict[str, Any]) -> None:
+    """Writes a JSON report atomically with a sha256 of its content under "sha256"."""
+    import hashlib
+
+    body = {k: v for k, v in obj.items() if k != "sha256"}
+    digest = hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps({**body, "sha256": digest}, indent=2) + "\n")
+    os.replace(tmp, path)
+
+
+def read_json(path: Path) -> dict[str, Any]:
+    """Reads a JSON report written by `write_json`, verifying its checksum."""
+    import hashlib
+
+    try:
+        obj = json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise StoreError(f"{path}: (file): no such file") from None
+    except json.JSONDecodeError as err:
+        raise StoreError(f"{path}: (file): not valid JSON (truncated?): {err}") from None
+    body = {k: v for k, v in obj.items() if k != "sha256"}
+    if hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest() != obj.get("sha256"):
+        raise StoreError(f"{path}: (file): checksum mismatch; the file is corrupt")
+    return body
+
+
+@dataclasses.dataclass
+class LabelsWritten:
+    """What `write_labels` produced."""
+
+    files: list[Path]
+    lookahead: dict[str, Any] | None
+
+
+def _source_meta(meta: dict[str, Any], path: Path) -> dict[str, Any]:
+    return {
+        "source": str(path),
+        "source_provenance_hash": meta.get("provenance_hash", ""),
+        "vehicle_hash": meta.get("vehicle_hash", ""),
+        "package_version": meta.get("package_version", ""),
+        "mujoco_version": meta.get("mujoco_version", ""),
+    }
+
+
+def write_labels(data_dir: Path, out_dir: Path) -> LabelsWritten:
+    """Derives every label file from the sweeps present in `data_dir` (at least one)."""
+    data_dir, out_dir = Path(data_dir), Path(out_dir)
+    present = [k for k in ("flat", "ramp", "stopping") if (data_dir / f"{k}.parquet").exists()]
+    if not present:
+        raise StoreError(f"{data_dir}: (directory): no flat, ramp or stopping .parquet sweep")
+    files: list[Path] = []
+    lookahead = None
+    if "flat" in present:
+        table, meta = load_sweep(data_dir, "flat")
+        path = out_dir / "flat_labels.parquet"
+        meta_out = {**_source_meta(meta, data_dir / "flat.parquet"), "deltas_m": list(DELTAS_M)}
+        write_table(path, flat_labels(table.to_pylist()), meta_out)
+        files.append(path)
+    if "ramp" in present:
+        table, meta = load_sweep(data_dir, "ramp")
+        path = out_dir / "ramp_labels.parquet"
+        write_table(
+            path, ramp_labels(table.to_pylist()), _source_meta(meta, data_dir / "ramp.parquet")
+        )
+        files.append(path)
+    if "stopping" in present:
+        table, meta = load_sweep(data_dir, "stopping")
+        lookahead = lookahead_table(table.to_pylist())
+        path = out_dir / "lookahead.json"
+        write_json(path, {**lookahead, **_source_meta(meta, data_dir / "stopping.parquet")})
+        files.append(path)
+    return LabelsWritten(files, lookahead)

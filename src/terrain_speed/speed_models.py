@@ -1,0 +1,659 @@
+"""The learned speed models at run time: model files, numpy inference, K-sample uncertainty.
+
+Four small networks (sections V-B-2, V-C-2, V-C-3), each a single tanh hidden layer:
+
+| network        | inputs (raw units)                  | output                              |
+|----------------|-------------------------------------|-------------------------------------|
+| flat           | mu, turn_rad, delta_m               | max safe speed, m/s, in [lo, hi]    |
+| traversability | length_m, angle_rad (signed), mu    | probability the ramp can be crossed |
+| downhill       | mu, angle_rad (magnitude), length_m | max safe speed down the ramp, m/s   |
+| uphill         | mu, angle_rad (magnitude), length_m | min safe speed up the ramp, m/s     |
+
+Features: mu enters as log10(mu) (friction spans 0.009..1, two decades, and the safe speed
+changes most at the slippery end); features are then standardised with the training mean/std.
+Uncertainty (section V-D): the input is copied K times, Gaussian noise of the trained level
+(in standardised units) is added, the network runs once on the (K, 3) batch, and the safe side
+is mean - m*sigma (flat, downhill) or mean + m*sigma (uphill).
+
+This module is numpy only: it never imports JAX (a robot loads weights and runs in
+microseconds). `train` writes the files with `save_network`; `LearnedSpeedModels` reads them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+import json
+import math
+import os
+import zipfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from terrain_speed.speed_interface import SpeedPrediction
+
+FORMAT_VERSION = 1
+NETWORK_NAMES = ("flat", "traversability", "downhill", "uphill")
+# The inputs each network must take, in order (a model file with others is rejected).
+NETWORK_INPUTS: dict[str, tuple[str, ...]] = {
+    "flat": ("mu", "turn_rad", "delta_m"),
+    "traversability": ("length_m", "angle_rad", "mu"),
+    "downhill": ("mu", "angle_rad", "length_m"),
+    "uphill": ("mu", "angle_rad", "length_m"),
+}
+# Feature transforms per input (mu in log space: it spans two decades); the fast path needs them.
+NETWORK_TRANSFORMS: dict[str, tuple[str, ...]] = {
+    "flat": ("log10", "identity", "identity"),
+    "traversability": ("identity", "identity", "log10"),
+    "downhill": ("log10", "abs", "identity"),
+    "uphill": ("log10", "abs", "identity"),
+}
+# The trained box each network must record (raw units; "angle_rad_abs" is |angle_rad|).
+NETWORK_DOMAIN_KEYS: dict[str, tuple[str, ...]] = {
+    "flat": ("mu", "turn_rad", "delta_m"),
+    "traversability": ("length_m", "angle_rad_abs", "mu"),
+    "downhill": ("mu", "angle_rad_abs", "length_m"),
+    "uphill": ("mu", "angle_rad_abs", "length_m"),
+}
+OUTPUTS = ("speed", "probability")
+WEIGHT_NAMES = ("w1", "b1", "w2", "b2")
+LOOKAHEAD_FILE = "lookahead.json"
+DEFAULT_MODELS_DIR = Path(__file__).parent / "models"
+# Relative slack on the trained box: grid values pass through JSON and float32 round trips.
+_DOMAIN_TOL = 1e-6
+
+
+class ModelFileError(Exception):
+    """A model file that is missing, corrupt or mismatched: lines are 'file: what is wrong'."""
+
+    def __init__(self, problems: list[str] | str):
+        self.problems = [problems] if isinstance(problems, str) else list(problems)
+        super().__init__("\n".join(self.problems))
+
+
+@dataclasses.dataclass(frozen=True)
+class UncertaintySettings:
+    """How a prediction turns K noisy network outputs into one safe value (section V-D)."""
+
+    samples: int = 10  # K noisy copies of the input per query (paper: 10)
+    std_multiple: float = 2.0  # m in mean -/+ m*sigma (paper: 2)
+    seed: int = 0  # seeds each network's numpy Generator, so predictions are reproducible
+
+    def __post_init__(self) -> None:
+        if self.samples < 2:
+            raise ValueError(f"samples: {self.samples} must be >= 2 to estimate a std")
+        if not (math.isfinite(self.std_multiple) and self.std_multiple >= 0):
+            raise ValueError(f"std_multiple: {self.std_multiple} must be finite and >= 0")
+
+
+# --- files ---------------------------------------------------------------------------------
+
+
+def sha256_file(path: Path) -> str:
+    """Returns the hex sha256 of a file's bytes."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _metadata_digest(meta: Mapping[str, Any]) -> str:
+    body = {k: v for k, v in meta.items() if k != "metadata_sha256"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+
+
+def _npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
+    """Returns an .npz archive with a fixed timestamp, so equal weights give equal bytes."""
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_STORED) as zf:
+        for name in sorted(arrays):
+            member = io.BytesIO()
+            np.lib.format.write_array(member, np.ascontiguousarray(arrays[name]))
+            zf.writestr(
+                zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0)), member.getvalue()
+            )
+    return buf.getvalue()
+
+
+def write_atomic(path: Path, data: bytes) -> None:
+    """Writes `data` to `path` via a temp file in the same directory and os.replace."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def save_network(
+    models_dir: Path, name: str, weights: Mapping[str, np.ndarray], meta: dict[str, Any]
+) -> None:
+    """Writes `<name>.npz` and its `<name>.json` sidecar (with both checksums), atomically."""
+    data = _npz_bytes({k: np.asarray(weights[k]) for k in WEIGHT_NAMES})
+    meta = {**meta, "name": name, "format_version": FORMAT_VERSION, "weights_file": f"{name}.npz"}
+    meta["npz_sha256"] = hashlib.sha256(data).hexdigest()
+    meta["metadata_sha256"] = _metadata_digest(meta)
+    # Weights first: a crash between the two leaves a sidecar whose checksum no longer matches.
+    write_atomic(Path(models_dir) / f"{name}.npz", data)
+    write_atomic(
+        Path(models_dir) / f"{name}.json",
+        (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode(),
+    )
+
+
+def _require(
+    meta: Mapping[str, Any],
+    key: str,
+    kind: type | tuple[type, ...],
+    where: str,
+    problems: list[str],
+) -> Any:
+    if key not in meta:
+        problems.append(f"{where}: {key}: missing")
+        return None
+    if not isinstance(meta[key], kind):
+        problems.append(f"{where}: {key}: expected {kind}, got {type(meta[key]).__name__}")
+        return None
+    return meta[key]
+
+
+def _read_metadata(path: Path) -> dict[str, Any]:
+    if not path.exists():
+        raise ModelFileError(f"{path}: (file): no such file")
+    try:
+        meta = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise ModelFileError(f"{path}: (file): not valid JSON (truncated?): {err}") from None
+    if not isinstance(meta, dict):
+        raise ModelFileError(f"{path}: (file): expected a JSON object")
+    if meta.get("metadata_sha256") != _metadata_digest(meta):
+        raise ModelFileError(
+            f"{path}: metadata_sha256: checksum mismatch; the file was edited or is corrupt"
+        )
+    return meta
+
+
+@dataclasses.dataclass(frozen=True)
+class Network:
+    """One trained network: weights, feature transforms, normalisation, noise and output range."""
+
+    name: str
+    inputs: tuple[str, ...]
+    transforms: tuple[str, ...]
+    mean: np.ndarray  # (d,) feature mean (after transforms)
+    std: np.ndarray  # (d,) feature std
+    w1: np.ndarray  # (h, d)
+    b1: np.ndarray  # (h,)
+    w2: np.ndarray  # (h,)
+    b2: float
+    output: str  # "speed" or "probability"
+    output_lo: float  # a "speed" prediction is clipped to [output_lo, output_hi], m/s
+    output_hi: float  # (probability: 0 and 1)
+    sigmoid_lo: float  # the scaled sigmoid spans [sigmoid_lo, sigmoid_hi], a little wider than
+    sigmoid_hi: float  # the clip range so that labels at its ends are reachable (probability: 0, 1)
+    noise_std: float  # Gaussian input noise, standardised units (section V-D)
+    domain: dict[str, tuple[float, float]]  # trained box, raw units ("angle_rad_abs": |angle|)
+    metadata: dict[str, Any]
+
+    def features(self, raw: np.ndarray) -> np.ndarray:
+        """Returns the transformed features of raw inputs (..., d)."""
+        return feature_matrix(self.transforms, raw)
+
+    def outputs(self, x_norm: np.ndarray) -> np.ndarray:
+        """Returns the network outputs for standardised features (..., d) -> (...)."""
+        hidden = np.tanh(x_norm @ self.w1.T + self.b1)
+        z = hidden @ self.w2 + self.b2
+        sig = 1.0 / (1.0 + np.exp(-z))
+        return self.sigmoid_lo + (self.sigmoid_hi - self.sigmoid_lo) * sig
+
+    def point(self, raw: np.ndarray) -> np.ndarray:
+        """Returns the noiseless outputs for raw inputs (N, d) -> (N,), clipped to the range."""
+        out = self.outputs((self.features(raw) - self.mean) / self.std)
+        return np.clip(out, self.output_lo, self.output_hi)
+
+    def samples(self, raw: np.ndarray, k: int, rng: np.random.Generator) -> np.ndarray:
+        """Returns K noisy outputs per raw input (N, d) -> (N, K), section V-D (not clipped)."""
+        xn = (self.features(raw) - self.mean) / self.std  # (N, d)
+        eps = rng.standard_normal((xn.shape[0], k, xn.shape[1]))  # (N, K, d)
+        return self.outputs(xn[:, None, :] + self.noise_std * eps)
+
+
+def feature_matrix(transforms: tuple[str, ...], raw: np.ndarray) -> np.ndarray:
+    """Returns the transformed features of raw inputs (..., d) (log10 for mu, |.| for angles)."""
+    out = np.array(raw, dtype=np.float64)
+    for i, t in enumerate(transforms):
+        if t == "log10":
+            out[..., i] = np.log10(out[..., i])
+        elif t == "abs":
+            out[..., i] = np.abs(out[..., i])
+    return out
+
+
+def _network_from_files(models_dir: Path, name: str) -> Network:
+    """Loads and checks `<name>.json` and `<name>.npz`."""
+    json_path = Path(models_dir) / f"{name}.json"
+    meta = _read_metadata(json_path)
+    npz_sha = meta.get("npz_sha256")
+    if not isinstance(npz_sha, str):
+        raise ModelFileError(f"{json_path}: npz_sha256: missing")
+    npz_path = Path(models_dir) / f"{name}.npz"
+    if not npz_path.exists():
+        raise ModelFileError(f"{npz_path}: (file): no such file")
+    data = npz_path.read_bytes()
+    if hashlib.sha256(data).hexdigest() != npz_sha:
+        raise ModelFileError(
+            f"{npz_path}: (file): checksum mismatch with {json_path.name}; "
+            "corrupt or from another training run"
+        )
+    try:
+        with np.load(io.BytesIO(data), allow_pickle=False) as z:
+            arrays = {k: np.asarray(z[k], dtype=np.float64) for k in WEIGHT_NAMES if k in z}
+    except (KeyError, ValueError, OSError, zipfile.BadZipFile) as err:
+        raise ModelFileError(f"{npz_path}: (file): unreadable weights: {err}") from None
+    return network_from_parts(name, meta, arrays, json_path, npz_path)
+
+
+def network_from_parts(
+    name: str,
+    meta: dict[str, Any],
+    arrays: Mapping[str, np.ndarray],
+    json_path: Path,
+    npz_path: Path,
+) -> Network:
+    """Returns the network of metadata + weights after checking they fit each other and `name`."""
+    where = str(json_path)
+    problems: list[str] = []
+    version = _require(meta, "format_version", int, where, problems)
+    if version is not None and version != FORMAT_VERSION:
+        problems.append(f"{where}: format_version: {version}, this code reads {FORMAT_VERSION}")
+    if meta.get("name") != name:
+        problems.append(f"{where}: name: {meta.get('name')!r}, expected {name!r}")
+    inputs = _require(meta, "inputs", list, where, problems)
+    if inputs is not None and tuple(inputs) != NETWORK_INPUTS[name]:
+        problems.append(f"{where}: inputs: {inputs}, expected {list(NETWORK_INPUTS[name])}")
+    transforms = _require(meta, "transforms", list, where, problems)
+    if transforms is not None and tuple(transforms) != NETWORK_TRANSFORMS[name]:
+        problems.append(
+            f"{where}: transforms: {transforms}, expected {list(NETWORK_TRANSFORMS[name])}"
+        )
+    norm = _require(meta, "normalisation", dict, where, problems) or {}
+    arch = _require(meta, "architecture", dict, where, problems) or {}
+    output = arch.get("output")
+    if output not in OUTPUTS:
+        problems.append(f"{where}: architecture.output: {output!r}, expected one of {OUTPUTS}")
+    if arch.get("activation") != "tanh":
+        problems.append(
+            f"{where}: architecture.activation: {arch.get('activation')!r}, this code runs 'tanh'"
+        )
+    noise = _require(meta, "input_noise_std", (int, float), where, problems)
+    domain_raw = _require(meta, "domain", dict, where, problems) or {}
+    if problems:
+        raise ModelFileError(problems)
+
+    d, h = len(NETWORK_INPUTS[name]), arch.get("hidden")
+    shapes = {"w1": (h, d), "b1": (h,), "w2": (1, h), "b2": (1,)}
+    for k, shape in shapes.items():
+        if k not in arrays:
+            problems.append(f"{npz_path}: {k}: missing")
+        elif arrays[k].shape != shape:
+            problems.append(f"{npz_path}: {k}: shape {arrays[k].shape}, architecture says {shape}")
+        elif not np.all(np.isfinite(arrays[k])):
+            problems.append(f"{npz_path}: {k}: non-finite weights")
+    mean = np.asarray(norm.get("mean", []), dtype=np.float64)
+    std = np.asarray(norm.get("std", []), dtype=np.float64)
+    if mean.shape != (d,) or std.shape != (d,) or not np.all(std > 0):
+        problems.append(f"{where}: normalisation: need {d} means and {d} positive stds")
+    domain: dict[str, tuple[float, float]] = {}
+    for key, box in domain_raw.items():
+        if not (isinstance(box, list) and len(box) == 2 and box[0] <= box[1]):
+            problems.append(f"{where}: domain.{key}: expected [min, max]")
+        else:
+            domain[key] = (float(box[0]), float(box[1]))
+    for key in NETWORK_DOMAIN_KEYS[name]:
+        if key not in domain:
+            problems.append(f"{where}: domain.{key}: missing")
+    lo, hi = arch.get("output_range", [0.0, 1.0]) if output == "speed" else (0.0, 1.0)
+    sig_lo, sig_hi = arch.get("sigmoid_range", [lo, hi]) if output == "speed" else (0.0, 1.0)
+    if not (float(sig_lo) <= float(lo) < float(hi) <= float(sig_hi)):
+        problems.append(
+            f"{where}: architecture: output_range [{lo}, {hi}] must be non-empty and within "
+            f"sigmoid_range [{sig_lo}, {sig_hi}]"
+        )
+    if problems:
+        raise ModelFileError(problems)
+    assert inputs is not None and transforms is not None and noise is not None
+    return Network(
+        name=name,
+        inputs=tuple(inputs),
+        transforms=tuple(transforms),
+        mean=mean,
+        std=std,
+        w1=arrays["w1"],
+        b1=arrays["b1"],
+        w2=arrays["w2"][0],
+        b2=float(arrays["b2"][0]),
+        output=str(output),
+        output_lo=float(lo),
+        output_hi=float(hi),
+        sigmoid_lo=float(sig_lo),
+        sigmoid_hi=float(sig_hi),
+        noise_std=float(noise),
+        domain=domain,
+        metadata=meta,
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class LookaheadTable:
+    """The reaction distance by mu bin (Table I, from measured stopping distances)."""
+
+    mu_min: tuple[float, ...]  # bins sorted by mu_min, descending
+    mu_max: tuple[float, ...]  # math.inf for the open top bin
+    lookahead_m: tuple[float, ...]
+    rule: str
+
+    def lookahead_m_at(self, mu: float) -> float:
+        """Returns the look-ahead of the bin holding `mu` (outside every bin: the nearest end)."""
+        for lo, d in zip(self.mu_min, self.lookahead_m, strict=True):
+            if mu >= lo:
+                return d
+        return self.lookahead_m[-1]  # below every bin: the most slippery bin's (longest) distance
+
+
+def load_lookahead(path: Path, expected_sha256: str | None = None) -> LookaheadTable:
+    """Reads `lookahead.json` (the labels' copy), checking its sha256 when one is given."""
+    path = Path(path)
+    if not path.exists():
+        raise ModelFileError(f"{path}: (file): no such file")
+    if expected_sha256 is not None and sha256_file(path) != expected_sha256:
+        raise ModelFileError(
+            f"{path}: (file): sha256 differs from the one the models were trained with"
+        )
+    try:
+        obj = json.loads(path.read_text())
+        bins = sorted(obj["bins"], key=lambda b: -float(b["mu_min"] or 0.0))
+        table = LookaheadTable(
+            mu_min=tuple(float(b["mu_min"] or 0.0) for b in bins),
+            mu_max=tuple(math.inf if b["mu_max"] is None else float(b["mu_max"]) for b in bins),
+            lookahead_m=tuple(float(b["lookahead_m"]) for b in bins),
+            rule=str(obj.get("rule", "")),
+        )
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as err:
+        raise ModelFileError(f"{path}: bins: unreadable look-ahead table: {err!r}") from None
+    if not table.lookahead_m or not all(d > 0 and math.isfinite(d) for d in table.lookahead_m):
+        raise ModelFileError(f"{path}: bins: need at least one bin with a positive lookahead_m")
+    return table
+
+
+# --- fast single queries ---------------------------------------------------------------------
+
+
+class _Sampler:
+    """Runs one network on K noisy copies of one input with preallocated buffers (~10 us).
+
+    The standardisation is folded into the first layer (W1/std, b1 - W1 mean/std) and the
+    noise into a scaled copy of it, so a query is: draw (K, d) normals, two small matmuls, tanh.
+    The output sigmoid is written as 0.5 + 0.5 tanh(z/2), so the mean and std of the outputs
+    follow from the sum and sum of squares of one tanh vector.
+    """
+
+    def __init__(self, net: Network, k: int, rng: np.random.Generator):
+        self.k = k
+        self.rng = rng
+        self.transforms = net.transforms
+        w1n = net.w1 / net.std  # (h, d)
+        self.w1n = np.ascontiguousarray(w1n)
+        self.b1n = net.b1 - w1n @ net.mean  # (h,)
+        self.noise_w1t = np.ascontiguousarray((net.noise_std * net.w1).T)  # (d, h): eps @ this
+        self.w2_half = 0.5 * net.w2  # (h,)
+        self.b2_half = 0.5 * net.b2
+        span = net.sigmoid_hi - net.sigmoid_lo
+        self.out_mid = net.sigmoid_lo + 0.5 * span
+        self.out_half = 0.5 * span  # output = out_mid + out_half * tanh(z/2)
+        self.feat = np.zeros(net.w1.shape[1])
+        self.eps = np.zeros((k, net.w1.shape[1]))
+        self.hid = np.zeros((k, net.w1.shape[0]))
+        self.h0 = np.zeros(net.w1.shape[0])
+        self.t = np.zeros(k)
+        self.ones = np.ones(k)
+
+    def mean_std(self, f0: float, f1: float, f2: float) -> tuple[float, float]:
+        """Returns mean and sample std (ddof=1) of K noisy outputs at features (f0, f1, f2)."""
+        feat = self.feat
+        feat[0], feat[1], feat[2] = f0, f1, f2
+        np.matmul(self.w1n, feat, out=self.h0)
+        self.h0 += self.b1n
+        self.rng.standard_normal(out=self.eps)
+        hid = np.matmul(self.eps, self.noise_w1t, out=self.hid)  # (K, h)
+        hid += self.h0
+        np.tanh(hid, out=hid)
+        t = np.matmul(hid, self.w2_half, out=self.t)  # (K,)
+        t += self.b2_half
+        np.tanh(t, out=t)
+        s1 = float(np.dot(self.ones, t))
+        s2 = float(np.dot(t, t))
+        k = self.k
+        m = s1 / k
+        var = max((s2 - k * m * m) / (k - 1), 0.0)
+        return self.out_mid + self.out_half * m, self.out_half * math.sqrt(var)
+
+
+def _check_finite(where: str, **values: float) -> None:
+    for k, v in values.items():
+        if not math.isfinite(v):
+            raise ValueError(f"{where}: {k}={v} is not finite")
+
+
+class LearnedSpeedModels:
+    """The four networks and the look-ahead table behind the `SpeedModels` protocol.
+
+    Out-of-domain rule (inputs outside the box the network was trained on, per input):
+    - on the easier side (more friction, a gentler turn, more allowed deviation, a shorter or
+      shallower ramp) the input is clamped to the box: the trained edge is the harder case,
+      so its prediction is the conservative one;
+    - on the harder side the network is not trusted: flat mu below the trained minimum clamps
+      mu and scales the speed by sqrt(mu / mu_min) (cornering speed ~ sqrt(mu g r)); a turn
+      sharper than trained or a delta tighter than trained gives the slowest trained speed;
+      a ramp longer, steeper or more slippery than trained is not traversable (0.0), its
+      downhill bound is the slowest trained speed and its uphill bound the fastest.
+    Either way the prediction has `in_domain=False` and a `note` naming the input.
+    Turn angles are taken by magnitude (the vehicle is symmetric); ramp bounds take the angle's
+    magnitude (the network's direction is fixed by which method is called).
+    """
+
+    def __init__(
+        self,
+        networks: Mapping[str, Network],
+        lookahead: LookaheadTable,
+        settings: UncertaintySettings | None = None,
+        source: str = "",
+    ):
+        self.settings = settings or UncertaintySettings()
+        self.networks = dict(networks)
+        self.lookahead = lookahead
+        self.source = source
+        missing = [n for n in NETWORK_NAMES if n not in self.networks]
+        if missing:
+            raise ModelFileError(f"{source or '(models)'}: networks: missing {missing}")
+        k = self.settings.samples
+        # One fixed-seed Generator per network: the same sequence of queries gives the same answers.
+        self.rngs = {
+            n: np.random.default_rng([self.settings.seed, i]) for i, n in enumerate(NETWORK_NAMES)
+        }
+        self._samplers = {n: _Sampler(self.networks[n], k, self.rngs[n]) for n in NETWORK_NAMES}
+        flat = self.networks["flat"]
+        self._flat_box = (flat.domain["mu"], flat.domain["turn_rad"], flat.domain["delta_m"])
+        self._flat_lo, self._flat_hi = flat.output_lo, flat.output_hi
+        self._multiple = self.settings.std_multiple
+
+    @classmethod
+    def load(
+        cls, models_dir: Path | None = None, settings: UncertaintySettings | None = None
+    ) -> LearnedSpeedModels:
+        """Loads and cross-checks the four model files and the look-ahead table of a directory."""
+        models_dir = Path(models_dir) if models_dir is not None else DEFAULT_MODELS_DIR
+        if not models_dir.is_dir():
+            raise ModelFileError(f"{models_dir}: (directory): no such directory")
+        networks = {n: _network_from_files(models_dir, n) for n in NETWORK_NAMES}
+        problems = []
+        first = networks[NETWORK_NAMES[0]].metadata.get("labels_sha256")
+        for n, net in networks.items():
+            if net.metadata.get("labels_sha256") != first:
+                problems.append(
+                    f"{models_dir / (n + '.json')}: labels_sha256: trained on other labels than "
+                    f"{NETWORK_NAMES[0]}.json; retrain the set together"
+                )
+        if problems:
+            raise ModelFileError(problems)
+        expected = (first or {}).get(LOOKAHEAD_FILE) if isinstance(first, dict) else None
+        if expected is None:
+            raise ModelFileError(
+                f"{models_dir / 'flat.json'}: labels_sha256: no entry for {LOOKAHEAD_FILE}"
+            )
+        table = load_lookahead(models_dir / LOOKAHEAD_FILE, expected_sha256=expected)
+        return cls(networks, table, settings, source=str(models_dir))
+
+    # --- the SpeedModels protocol ---------------------------------------------------------
+
+    def lookahead_m(self, mu: float) -> float:
+        """Returns the reaction distance for friction `mu` (Table I, derived from data)."""
+        _check_finite("lookahead_m", mu=mu)
+        return self.lookahead.lookahead_m_at(mu)
+
+    def flat_max_speed(self, mu: float, turn_rad: float, delta_m: float) -> SpeedPrediction:
+        """Returns mean - m*sigma of the flat network's max safe speed (section V-B-2, V-D)."""
+        if (
+            not (math.isfinite(mu) and math.isfinite(turn_rad) and math.isfinite(delta_m))
+            or mu <= 0
+        ):
+            raise ValueError(
+                f"flat_max_speed: mu={mu}, turn_rad={turn_rad}, delta_m={delta_m}: "
+                "must be finite, mu > 0"
+            )
+        (mu_lo, mu_hi), (_, turn_hi), (delta_lo, delta_hi) = self._flat_box
+        turn = abs(turn_rad)
+        notes: list[str] = []
+        scale = 1.0
+        floor = False
+        if mu < mu_lo * (1 - _DOMAIN_TOL):
+            notes.append(f"mu {mu:g} below trained {mu_lo:g}: clamped, speed x sqrt(mu/mu_min)")
+            scale = math.sqrt(mu / mu_lo)
+            mu = mu_lo
+        elif mu > mu_hi * (1 + _DOMAIN_TOL):
+            notes.append(f"mu {mu:g} above trained {mu_hi:g}: clamped")
+            mu = mu_hi
+        if turn > turn_hi * (1 + _DOMAIN_TOL):
+            notes.append(
+                f"turn {math.degrees(turn):.1f} deg above trained "
+                f"{math.degrees(turn_hi):.1f}: slowest speed"
+            )
+            turn, floor = turn_hi, True
+        if delta_m < delta_lo * (1 - _DOMAIN_TOL):
+            notes.append(f"delta {delta_m:g} m below trained {delta_lo:g}: slowest speed")
+            delta_m, floor = delta_lo, True
+        elif delta_m > delta_hi * (1 + _DOMAIN_TOL):
+            notes.append(f"delta {delta_m:g} m above trained {delta_hi:g}: clamped")
+            delta_m = delta_hi
+        mean, std = self._samplers["flat"].mean_std(math.log10(mu), turn, delta_m)
+        value = self._flat_lo if floor else (mean - self._multiple * std) * scale
+        value = min(max(value, self._flat_lo), self._flat_hi)
+        mean = min(max(mean, self._flat_lo), self._flat_hi)
+        if notes:
+            return SpeedPrediction(value, mean, std, False, "; ".join(notes))
+        return SpeedPrediction(value, mean, std)
+
+    def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
+        """Returns the mean over K noisy copies of the traversability probability (V-C-2)."""
+        _check_finite("ramp_traversable", length_m=length_m, angle_rad=angle_rad, mu=mu)
+        net = self.networks["traversability"]
+        inputs, harder, _ = self._ramp_box(net, mu, angle_rad, length_m)
+        if harder:
+            return 0.0
+        mu_c, angle_abs, length_c = inputs
+        angle = math.copysign(angle_abs, angle_rad)
+        mean, _ = self._samplers["traversability"].mean_std(length_c, angle, math.log10(mu_c))
+        return mean
+
+    def downhill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        """Returns mean - m*sigma of the downhill network's max safe speed (V-C-3, V-D)."""
+        return self._ramp_bound("downhill", mu, angle_rad, length_m, -1.0)
+
+    def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        """Returns mean + m*sigma of the uphill network's min safe speed (V-C-3, V-D)."""
+        return self._ramp_bound("uphill", mu, angle_rad, length_m, +1.0)
+
+    # --- helpers -----------------------------------------------------------------------------
+
+    @staticmethod
+    def _ramp_box(
+        net: Network, mu: float, angle_rad: float, length_m: float
+    ) -> tuple[tuple[float, float, float], bool, list[str]]:
+        """Returns clamped (mu, |angle|, length), whether an input lay on the harder side, notes."""
+        if mu <= 0:
+            raise ValueError(f"{net.name}: mu={mu} must be > 0")
+        (mu_lo, mu_hi) = net.domain["mu"]
+        (a_lo, a_hi) = net.domain["angle_rad_abs"]
+        (l_lo, l_hi) = net.domain["length_m"]
+        angle = abs(angle_rad)
+        notes: list[str] = []
+        harder = False
+        if mu < mu_lo * (1 - _DOMAIN_TOL):
+            notes.append(f"mu {mu:g} below trained {mu_lo:g}")
+            mu, harder = mu_lo, True
+        elif mu > mu_hi * (1 + _DOMAIN_TOL):
+            notes.append(f"mu {mu:g} above trained {mu_hi:g}: clamped")
+            mu = mu_hi
+        if angle > a_hi * (1 + _DOMAIN_TOL):
+            notes.append(f"|angle| {angle:g} rad above trained {a_hi:g}")
+            angle, harder = a_hi, True
+        elif angle < a_lo * (1 - _DOMAIN_TOL):
+            notes.append(f"|angle| {angle:g} rad below trained {a_lo:g}: clamped")
+            angle = a_lo
+        if length_m > l_hi * (1 + _DOMAIN_TOL):
+            notes.append(f"length {length_m:g} m above trained {l_hi:g}")
+            length_m, harder = l_hi, True
+        elif length_m < l_lo * (1 - _DOMAIN_TOL):
+            notes.append(f"length {length_m:g} m below trained {l_lo:g}: clamped")
+            length_m = l_lo
+        return (mu, angle, length_m), harder, notes
+
+    def _ramp_bound(
+        self, name: str, mu: float, angle_rad: float, length_m: float, side: float
+    ) -> SpeedPrediction:
+        _check_finite(name, mu=mu, angle_rad=angle_rad, length_m=length_m)
+        net = self.networks[name]
+        (mu_c, angle_abs, length_c), harder, notes = self._ramp_box(net, mu, angle_rad, length_m)
+        mean, std = self._samplers[name].mean_std(math.log10(mu_c), angle_abs, length_c)
+        if harder:
+            # side -1 (max speed, over-prediction unsafe): slowest; +1 (min speed): fastest.
+            value = net.output_lo if side < 0 else net.output_hi
+            notes.append("untrusted: " + ("slowest" if side < 0 else "fastest") + " trained speed")
+        else:
+            value = min(max(mean + side * self._multiple * std, net.output_lo), net.output_hi)
+        mean = min(max(mean, net.output_lo), net.output_hi)
+        if notes:
+            return SpeedPrediction(value, mean, std, False, "; ".join(notes))
+        return SpeedPrediction(value, mean, std)
+
+
+def adjust_samples(
+    net: Network, samples: np.ndarray, multiple: float, side: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Returns (adjusted, mean, std) of K noisy outputs per row (N, K), section V-D.
+
+    `side` is -1 where over-prediction is unsafe (mean - m*sigma) and +1 where under-prediction
+    is (mean + m*sigma); adjusted values and means are clipped to the network's output range,
+    as `LearnedSpeedModels` does for one query.
+    """
+    mean, std = samples.mean(axis=1), samples.std(axis=1, ddof=1)
+    adjusted = np.clip(mean + side * multiple * std, net.output_lo, net.output_hi)
+    return adjusted, np.clip(mean, net.output_lo, net.output_hi), std
+
+
+def predict_adjusted(
+    net: Network, raw: np.ndarray, k: int, multiple: float, side: float, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Returns (adjusted, mean, std) over K noisy copies per raw input (N, d), batched."""
+    return adjust_samples(net, net.samples(raw, k, rng), multiple, side)

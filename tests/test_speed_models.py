@@ -1,0 +1,248 @@
+"""The numpy runtime of the speed models: shipped files, uncertainty, out-of-domain, loading."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from terrain_speed import speed_models as sm
+from terrain_speed.speed_models import LearnedSpeedModels, ModelFileError, UncertaintySettings
+
+SHIPPED = sm.DEFAULT_MODELS_DIR
+
+
+@pytest.fixture(scope="module")
+def models() -> LearnedSpeedModels:
+    return LearnedSpeedModels.load()
+
+
+@pytest.fixture()
+def model_dir(tmp_path: Path) -> Path:
+    """A scratch copy of the shipped model set, to damage."""
+    return Path(shutil.copytree(SHIPPED, tmp_path / "models"))
+
+
+def test_runtime_never_imports_jax() -> None:
+    code = (
+        "import sys, math\n"
+        "from terrain_speed.speed_models import LearnedSpeedModels\n"
+        "m = LearnedSpeedModels.load()\n"
+        "m.flat_max_speed(0.5, math.radians(90), 1.0); m.uphill_min_speed(1.0, 0.5, 1.0)\n"
+        "assert 'jax' not in sys.modules, 'jax was imported'\n"
+        "assert 'terrain_speed.train' not in sys.modules\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+
+
+def test_shipped_models_match_the_vehicle_and_seed_grids() -> None:
+    """Fails when the code would now produce other sweeps than the shipped models learnt from."""
+    from terrain_speed.sweep import load_grid, provenance_hash
+    from terrain_speed.vehicle import VehicleParams
+
+    vehicle = VehicleParams().hash()
+    for name in sm.NETWORK_NAMES:
+        meta = json.loads((SHIPPED / f"{name}.json").read_text())
+        assert meta["vehicle_hash"] == vehicle, f"{name}: trained for another vehicle; retrain"
+        prov = meta["labels_provenance"]
+        for file, kind in (
+            ("flat_labels.parquet", "flat"),
+            ("ramp_labels.parquet", "ramp"),
+            ("lookahead.json", "stopping"),
+        ):
+            expected = provenance_hash(kind, load_grid(kind, preset="seed"))
+            assert prov[file]["source_provenance_hash"] == expected, f"{name}: {file} is stale"
+            assert prov[file]["vehicle_hash"] == vehicle
+        assert meta["labels_sha256"]["lookahead.json"] == sm.sha256_file(SHIPPED / "lookahead.json")
+
+
+@pytest.mark.parametrize("name", sm.NETWORK_NAMES)
+def test_fast_query_equals_batched_formula(models: LearnedSpeedModels, name: str) -> None:
+    """The preallocated single-query path computes what the plain batched network computes."""
+    fresh = LearnedSpeedModels.load()  # its generators are at their start
+    net = fresh.networks[name]
+    raw = {
+        "flat": (0.09, math.radians(60), 1.5),
+        "traversability": (1.5, -0.5, 0.5),
+        "downhill": (0.5, -0.55, 2.0),
+        "uphill": (1.0, 0.5, 1.0),
+    }[name]
+    rng = np.random.default_rng([fresh.settings.seed, sm.NETWORK_NAMES.index(name)])
+    samples = net.samples(np.array([raw]), fresh.settings.samples, rng)
+    if name == "traversability":
+        assert fresh.ramp_traversable(*raw) == pytest.approx(samples.mean(), abs=1e-12)
+        return
+    side = 1.0 if name == "uphill" else -1.0
+    adjusted, mean, std = sm.adjust_samples(net, samples, fresh.settings.std_multiple, side)
+    call = {
+        "flat": fresh.flat_max_speed,
+        "downhill": fresh.downhill_max_speed,
+        "uphill": fresh.uphill_min_speed,
+    }
+    pred = call[name](*raw)
+    assert pred.in_domain and pred.note == ""
+    assert pred.value_mps == pytest.approx(adjusted[0], abs=1e-12)
+    assert pred.mean_mps == pytest.approx(mean[0], abs=1e-12)
+    assert pred.std_mps == pytest.approx(std[0], abs=1e-12)
+    assert pred.std_mps > 0
+
+
+def test_adjustment_is_on_the_safe_side_and_reproducible() -> None:
+    a, b = LearnedSpeedModels.load(), LearnedSpeedModels.load()
+    for mu in (1.0, 0.5, 0.09, 0.05, 0.009):
+        for turn_deg in (0, 45, 90, 135, 165):
+            p = a.flat_max_speed(mu, math.radians(turn_deg), 1.0)
+            assert p == b.flat_max_speed(mu, math.radians(turn_deg), 1.0)
+            assert 0.2 <= p.value_mps <= p.mean_mps + 1e-12 <= 2.0 + 1e-12
+            if p.mean_mps < 2.0:  # a mean at the top speed was clipped there
+                assert p.value_mps == pytest.approx(max(0.2, p.mean_mps - 2 * p.std_mps), abs=1e-9)
+    up = a.uphill_min_speed(0.5, 0.5, 2.0)
+    assert up.value_mps >= up.mean_mps
+    down = a.downhill_max_speed(0.5, -0.5, 2.0)
+    assert down.value_mps <= down.mean_mps
+
+
+def test_multiple_zero_returns_the_mean() -> None:
+    m = LearnedSpeedModels.load(settings=UncertaintySettings(samples=4, std_multiple=0.0))
+    p = m.flat_max_speed(0.09, 1.0, 2.0)
+    assert p.value_mps == pytest.approx(p.mean_mps)
+    assert m.networks["flat"].point(np.array([[0.09, 1.0, 2.0]]))[0] == pytest.approx(
+        p.mean_mps, abs=0.1
+    )
+
+
+def test_out_of_domain_flat_is_conservative_and_reported() -> None:
+    ref, ood = LearnedSpeedModels.load(), LearnedSpeedModels.load()
+    mu_lo = ref.networks["flat"].domain["mu"][0]
+    at_edge = ref.flat_max_speed(mu_lo, 0.5, 2.0)
+    below = ood.flat_max_speed(mu_lo / 4, 0.5, 2.0)  # same noise draws as `at_edge`
+    assert not below.in_domain and "mu" in below.note
+    assert below.value_mps == pytest.approx(max(0.2, at_edge.value_mps * 0.5))
+    sharp = ood.flat_max_speed(0.5, math.radians(175), 2.0)
+    assert not sharp.in_domain and "turn" in sharp.note and sharp.value_mps == 0.2
+    tight = ood.flat_max_speed(1.0, 0.0, 0.1)
+    assert not tight.in_domain and "delta" in tight.note and tight.value_mps == 0.2
+    ref2, ood2 = LearnedSpeedModels.load(), LearnedSpeedModels.load()
+    grippy = ood2.flat_max_speed(1.5, 1.0, 9.0)  # easier side: clamped, not slowed
+    assert not grippy.in_domain
+    assert grippy.value_mps == ref2.flat_max_speed(1.0, 1.0, 4.0).value_mps
+    assert ref.flat_max_speed(0.5, -1.0, 1.0).in_domain  # a turn's sign does not matter
+
+
+def test_out_of_domain_ramps_are_conservative_and_reported(models: LearnedSpeedModels) -> None:
+    box = models.networks["traversability"].domain
+    long_m = box["length_m"][1] * 2
+    steep = box["angle_rad_abs"][1] + 0.2
+    slippery = models.networks["uphill"].domain["mu"][0] / 3
+    for length, angle, mu in ((long_m, 0.5, 1.0), (1.0, steep, 1.0), (1.0, 0.5, slippery)):
+        assert models.ramp_traversable(length, angle, mu) == 0.0
+        assert models.ramp_traversable(length, -angle, mu) == 0.0
+        down = models.downhill_max_speed(mu, -angle, length)
+        up = models.uphill_min_speed(mu, angle, length)
+        assert not down.in_domain and down.value_mps == models.networks["downhill"].output_lo
+        assert not up.in_domain and up.value_mps == models.networks["uphill"].output_hi
+        assert down.note and up.note
+    short = models.uphill_min_speed(1.0, 0.5, 0.1)  # easier side: clamped to the shortest trained
+    assert not short.in_domain and "clamped" in short.note
+    assert 0.0 <= models.ramp_traversable(1.0, 0.5, 1.0) <= 1.0
+
+
+def test_bad_inputs_raise(models: LearnedSpeedModels) -> None:
+    with pytest.raises(ValueError, match="finite"):
+        models.flat_max_speed(math.nan, 0.0, 1.0)
+    with pytest.raises(ValueError):
+        models.flat_max_speed(0.0, 0.0, 1.0)
+    with pytest.raises(ValueError):
+        models.uphill_min_speed(0.5, math.inf, 1.0)
+    with pytest.raises(ValueError):
+        UncertaintySettings(samples=1)
+
+
+def test_lookahead_follows_the_shipped_table(models: LearnedSpeedModels) -> None:
+    table = json.loads((SHIPPED / "lookahead.json").read_text())
+    for b in table["bins"]:
+        lo = b["mu_min"]
+        probe = lo * 1.01 if lo > 0 else 1e-4
+        assert models.lookahead_m(probe) == b["lookahead_m"]
+    assert models.lookahead_m(1.5) == models.lookahead_m(1.0)
+    slippery = [
+        b["lookahead_m"]
+        for b in table["bins"]
+        if b["mu_min"] == min(x["mu_min"] for x in table["bins"])
+    ]
+    assert models.lookahead_m(1e-6) == slippery[0]
+
+
+def _resign(model_dir: Path, name: str, **changes: object) -> None:
+    """Rewrites a model's metadata with a valid checksum (a consistent but mismatched file)."""
+    path = model_dir / f"{name}.json"
+    meta = {**json.loads(path.read_text()), **changes}
+    meta["metadata_sha256"] = sm._metadata_digest(meta)
+    path.write_text(json.dumps(meta))
+
+
+def test_load_round_trip_of_a_copy(model_dir: Path) -> None:
+    assert LearnedSpeedModels.load(model_dir).flat_max_speed(0.5, 1.0, 1.0).in_domain
+
+
+@pytest.mark.parametrize(
+    "damage, message",
+    [
+        (lambda d: (d / "uphill.npz").unlink(), "uphill.npz: (file): no such file"),
+        (lambda d: (d / "flat.json").unlink(), "flat.json: (file): no such file"),
+        (lambda d: (d / "lookahead.json").unlink(), "lookahead.json: (file): no such file"),
+        (lambda d: _flip_byte(d / "downhill.npz"), "downhill.npz: (file): checksum mismatch"),
+        (lambda d: _truncate(d / "flat.json"), "flat.json: (file): not valid JSON"),
+        (
+            lambda d: _edit_json(d / "uphill.json", hidden=11),
+            "uphill.json: metadata_sha256: checksum mismatch",
+        ),
+        (lambda d: _edit_text(d / "lookahead.json"), "lookahead.json: (file): sha256 differs"),
+        (lambda d: _resign(d, "flat", format_version=99), "flat.json: format_version: 99"),
+        (
+            lambda d: _resign(d, "downhill", inputs=["mu", "length_m", "angle_rad"]),
+            "downhill.json: inputs",
+        ),
+        (
+            lambda d: _resign(d, "uphill", labels_sha256={"lookahead.json": "0" * 64}),
+            "uphill.json: labels_sha256: trained on other labels",
+        ),
+    ],
+)
+def test_load_fails_clearly(model_dir: Path, damage, message: str) -> None:  # type: ignore[no-untyped-def]
+    damage(model_dir)
+    with pytest.raises(ModelFileError) as err:
+        LearnedSpeedModels.load(model_dir)
+    assert message in str(err.value)
+    assert str(model_dir) in str(err.value)
+
+
+def test_load_missing_directory(tmp_path: Path) -> None:
+    with pytest.raises(ModelFileError, match="no such directory"):
+        LearnedSpeedModels.load(tmp_path / "nope")
+
+
+def _flip_byte(path: Path) -> None:
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    path.write_bytes(bytes(data))
+
+
+def _truncate(path: Path) -> None:
+    path.write_bytes(path.read_bytes()[: len(path.read_bytes()) // 2])
+
+
+def _edit_json(path: Path, **arch: object) -> None:
+    meta = json.loads(path.read_text())
+    meta["architecture"].update(arch)
+    path.write_text(json.dumps(meta))
+
+
+def _edit_text(path: Path) -> None:
+    path.write_text(path.read_text().replace('"lookahead_m": ', '"lookahead_m":  ', 1))

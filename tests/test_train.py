@@ -1,0 +1,169 @@
+"""Training the speed networks (JAX): determinism, asymmetric losses, model files, CLI, evaluate."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from terrain_speed import speed_models as sm
+from terrain_speed import train
+from terrain_speed.cli import app
+from terrain_speed.labels import read_json
+
+STEPS = 400  # enough to fit the synthetic labels' shape; keeps the module to seconds
+
+
+@pytest.fixture(scope="module")
+def labels_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return train.write_synthetic_labels(tmp_path_factory.mktemp("labels"), seed=0)
+
+
+@pytest.fixture(scope="module")
+def cli_models(labels_dir: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A model set trained by the `train` command."""
+    out = tmp_path_factory.mktemp("cli") / "models"
+    result = CliRunner().invoke(
+        app,
+        [
+            "train",
+            str(labels_dir),
+            "--out",
+            str(out),
+            "--seed",
+            "3",
+            "--steps",
+            str(STEPS),
+            "--json",
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    assert set(json.loads(result.stdout)["networks"]) == set(sm.NETWORK_NAMES)
+    return out
+
+
+def test_same_labels_and_seed_give_identical_files(
+    labels_dir: Path, cli_models: Path, tmp_path: Path
+) -> None:
+    train.train_all(labels_dir, tmp_path / "again", train.TrainSettings(seed=3, steps=STEPS))
+    files = sorted(p.name for p in cli_models.iterdir())
+    assert files == sorted(p.name for p in (tmp_path / "again").iterdir())
+    assert len(files) == 2 * len(sm.NETWORK_NAMES) + 1
+    for f in files:
+        assert (cli_models / f).read_bytes() == (tmp_path / "again" / f).read_bytes(), f
+
+
+def test_another_seed_gives_other_weights(labels_dir: Path, cli_models: Path) -> None:
+    other = train.train_network(
+        "uphill", train.load_labels(labels_dir), train.TrainSettings(seed=4, steps=STEPS)
+    )
+    with np.load(cli_models / "uphill.npz") as z:
+        assert not np.array_equal(z["w1"], other.weights["w1"])
+
+
+def test_metadata_records_how_the_model_was_made(labels_dir: Path, cli_models: Path) -> None:
+    labels = train.load_labels(labels_dir)
+    for name in sm.NETWORK_NAMES:
+        meta = json.loads((cli_models / f"{name}.json").read_text())
+        assert meta["format_version"] == sm.FORMAT_VERSION
+        assert meta["inputs"] == list(sm.NETWORK_INPUTS[name]) and len(meta["units"]) == 3
+        assert meta["npz_sha256"] == sm.sha256_file(cli_models / f"{name}.npz")
+        assert meta["labels_sha256"] == {
+            f: sm.sha256_file(labels_dir / f) for f in train.LABEL_FILES
+        }
+        assert (
+            meta["labels_provenance"]["flat_labels.parquet"]["source_provenance_hash"]
+            == "synthetic-0"
+        )
+        assert meta["training"]["seed"] == 3 and meta["training"]["steps"] == STEPS
+        assert meta["architecture"]["hidden"] == train.SPECS[name].hidden
+        assert meta["input_noise_std"] == train.TrainSettings().noise_std(name)
+        assert meta["metrics"]["rows"] == meta["training"]["rows"] > 0
+        x_raw, _ = train.network_data(name, labels)
+        assert meta["domain"]["mu"] == [
+            x_raw[:, sm.NETWORK_INPUTS[name].index("mu")].min(),
+            x_raw[:, sm.NETWORK_INPUTS[name].index("mu")].max(),
+        ]
+    assert (cli_models / "lookahead.json").read_bytes() == (
+        labels_dir / "lookahead.json"
+    ).read_bytes()
+    assert (
+        json.loads((cli_models / "traversability.json").read_text())["architecture"]["hidden"] == 5
+    )
+
+
+def test_saved_network_predicts_what_was_trained(labels_dir: Path, cli_models: Path) -> None:
+    labels = train.load_labels(labels_dir)
+    trained = train.train_network("flat", labels, train.TrainSettings(seed=3, steps=STEPS))
+    loaded = sm.LearnedSpeedModels.load(cli_models).networks["flat"]
+    x_raw, _ = train.network_data("flat", labels)
+    np.testing.assert_allclose(loaded.point(x_raw), trained.network.point(x_raw), atol=1e-12)
+    assert np.all((loaded.point(x_raw) >= 0.2) & (loaded.point(x_raw) <= 2.0))
+
+
+def _unsafe_share(name: str, labels: train.Labels, weight: float) -> float:
+    t = train.train_network(
+        name, labels, train.TrainSettings(steps=STEPS, unsafe_error_weight=weight)
+    )
+    x_raw, y = train.network_data(name, labels)
+    pred = t.network.point(x_raw)
+    return float(np.mean(pred > y + 1e-6) if name == "flat" else np.mean(pred < y - 1e-6))
+
+
+@pytest.mark.parametrize("name", ["flat", "uphill"])
+def test_asymmetric_loss_moves_predictions_to_the_safe_side(labels_dir: Path, name: str) -> None:
+    """Weighting unsafe errors 30x cuts the share of unsafe point predictions (over for flat,
+    under for uphill) against the symmetric MSE."""
+    labels = train.load_labels(labels_dir)
+    symmetric, asymmetric = _unsafe_share(name, labels, 1.0), _unsafe_share(name, labels, 30.0)
+    assert asymmetric < symmetric
+
+
+def test_missing_or_corrupt_labels_fail_clearly(labels_dir: Path, tmp_path: Path) -> None:
+    for f in train.LABEL_FILES:
+        (tmp_path / f).write_bytes((labels_dir / f).read_bytes())
+    (tmp_path / "ramp_labels.parquet").unlink()
+    data = bytearray((tmp_path / "flat_labels.parquet").read_bytes())
+    (tmp_path / "flat_labels.parquet").write_bytes(bytes(data[: len(data) // 2]))
+    with pytest.raises(train.TrainingError) as err:
+        train.load_labels(tmp_path)
+    text = str(err.value)
+    assert "ramp_labels.parquet: (file): no such file" in text
+    assert "flat_labels.parquet" in text
+    result = CliRunner().invoke(app, ["train", str(tmp_path), "--out", str(tmp_path / "m")])
+    assert result.exit_code == 2
+    assert "error:" in result.stderr and "ramp_labels.parquet" in result.stderr
+    assert not (tmp_path / "m").exists()
+
+
+def test_evaluate_reports_the_issue_keys(
+    cli_models: Path, labels_dir: Path, tmp_path: Path
+) -> None:
+    result = CliRunner().invoke(
+        app, ["evaluate", str(cli_models), str(labels_dir), "--out", str(tmp_path), "--json"]
+    )
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    for key in (
+        "flat_unsafe_raw",
+        "flat_unsafe_adjusted",
+        "downhill_unsafe_adjusted",
+        "uphill_unsafe_adjusted",
+        "traversability_cv_error",
+    ):
+        assert 0.0 <= report[key] <= 1.0, key
+    assert report["labels_match_training"] is True
+    n = report["traversability_rows"]
+    assert 0 <= report["traversability_fp"] + report["traversability_fn"] <= n
+    assert read_json(tmp_path / "evaluation.json")["flat_rows"] == report["flat_rows"] == 360
+    for fig in report["figures"]:
+        assert Path(fig).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_evaluate_missing_models_fails_clearly(labels_dir: Path, tmp_path: Path) -> None:
+    result = CliRunner().invoke(app, ["evaluate", str(tmp_path / "none"), str(labels_dir)])
+    assert result.exit_code == 2
+    assert "none: (directory): no such directory" in result.stderr

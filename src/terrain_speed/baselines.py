@@ -6,28 +6,40 @@ speed they command.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from terrain_speed.course import Course
 from terrain_speed.geometry import ResampledPath
 from terrain_speed.pursuit import PursuitParams, yaw_rate_radps
-from terrain_speed.sim import Observation
+from terrain_speed.scene import PhysicsParams
+from terrain_speed.sim import LoopParams, Observation, RunResult, Simulation
+from terrain_speed.vehicle import VehicleParams
 
 
 class ConstantSpeed:
-    """Pure pursuit along the highest-priority (shortest) path at one commanded speed."""
+    """Pure pursuit along the highest-priority (shortest) path, or the path named
+    `path_name`, at one commanded speed."""
 
-    def __init__(self, speed_mps: float, pursuit: PursuitParams | None = None):
+    def __init__(
+        self, speed_mps: float, pursuit: PursuitParams | None = None, path_name: str | None = None
+    ):
         self.speed_mps = speed_mps
         self.pursuit = pursuit or PursuitParams()
+        self.path_name = path_name
         self.active_path = 0
         self.halted: str | None = None
         self._paths: list[ResampledPath] = []
 
     def reset(self, course: Course, paths: list[ResampledPath]) -> None:
-        """Starts on the shortest path."""
+        """Starts on the shortest path (or the named one)."""
         self._paths = paths
-        self.active_path = course.by_priority()[0]
+        names = [p.name for p in course.paths]
+        if self.path_name is not None and self.path_name not in names:
+            raise ValueError(f"no path named {self.path_name!r} (paths: {', '.join(names)})")
+        self.active_path = (
+            names.index(self.path_name) if self.path_name is not None else course.by_priority()[0]
+        )
         self.halted = None
 
     def __call__(self, obs: Observation) -> tuple[float, float]:
@@ -48,3 +60,102 @@ def curvature_at(path: ResampledPath, index: int, lookahead_m: float) -> float:
     lateral = -math.sin(h) * dx + math.cos(h) * dy
     d2 = dx * dx + dy * dy
     return 0.0 if d2 <= 1e-12 else 2.0 * lateral / d2
+
+
+@dataclasses.dataclass(frozen=True)
+class CurvatureParams:
+    """Nav2 Regulated Pure Pursuit's curvature regulation, with Nav2's defaults."""
+
+    max_speed_mps: float = 2.0  # v_max: the Jackal's top speed (Nav2 default 0.5)
+    min_radius_m: float = 0.9  # regulated_linear_scaling_min_radius
+    min_speed_mps: float = 0.25  # regulated_linear_scaling_min_speed
+    lookahead_m: float = 0.6  # lookahead_dist: the fixed carrot distance
+
+
+def regulated_speed_mps(curvature_1pm: float, params: CurvatureParams) -> float:
+    """Returns Nav2's curvature-regulated speed v_max * min(1, r / r_min), r = 1/|k|,
+    never below the minimum regulated speed (nor above v_max)."""
+    k = abs(curvature_1pm)
+    if not math.isfinite(k):
+        return params.min_speed_mps
+    if k * params.min_radius_m <= 1.0:  # r >= r_min (a straight has k = 0, r = inf)
+        return params.max_speed_mps
+    v = params.max_speed_mps / (k * params.min_radius_m)
+    return max(params.min_speed_mps, min(params.max_speed_mps, v))
+
+
+class CurvatureRegulated:
+    """Pure pursuit along the shortest path at Nav2's curvature-regulated speed."""
+
+    def __init__(self, params: CurvatureParams | None = None, pursuit: PursuitParams | None = None):
+        self.params = params or CurvatureParams()
+        self.pursuit = pursuit or PursuitParams()
+        self.active_path = 0
+        self.halted: str | None = None
+        self._paths: list[ResampledPath] = []
+
+    def reset(self, course: Course, paths: list[ResampledPath]) -> None:
+        """Starts on the shortest path."""
+        self._paths = paths
+        self.active_path = course.by_priority()[0]
+        self.halted = None
+
+    def __call__(self, obs: Observation) -> tuple[float, float]:
+        """Returns (regulated speed, pure-pursuit yaw rate)."""
+        path = self._paths[self.active_path]
+        k = curvature_at(path, obs.path_index, self.params.lookahead_m)
+        v = regulated_speed_mps(k, self.params)
+        w = yaw_rate_radps(path, obs.path_index, obs.x_m, obs.y_m, obs.yaw_rad, self.pursuit)
+        return v, w
+
+
+@dataclasses.dataclass(frozen=True)
+class ConstantSearch:
+    """The outcome of `best_safe_constant_speed`: the speed found and every run tried."""
+
+    speed_mps: float | None  # None: no tested constant speed succeeds on any path searched
+    path_name: str | None  # the path it was driven on
+    result: RunResult | None  # the run at `speed_mps`
+    tried: tuple[tuple[str, float, bool], ...]  # (path, speed, success) in search order
+
+
+def best_safe_constant_speed(
+    course: Course,
+    vehicle: VehicleParams | None = None,
+    physics: PhysicsParams | None = None,
+    loop: LoopParams | None = None,
+    top_speed_mps: float = 2.0,
+    step_mps: float = 0.1,
+    min_speed_mps: float = 0.1,
+    all_paths: bool = True,
+) -> ConstantSearch:
+    """Returns the constant speed on the `step_mps` grid that reaches the goal soonest.
+
+    Per path (every path by priority, or only the shortest), the search walks down from the
+    top speed and stops at the first success, the fastest by construction: success need not
+    be monotone in speed (a steep descent can flip the vehicle at middle speeds and not at
+    the top one). Searching every path gives the constant-speed baseline the same choice of
+    route the planner has, so the comparison is of speed policies, not of routes. A slower
+    speed on a later path is skipped once it cannot beat the best time so far.
+    """
+    sim = Simulation(course, vehicle, physics, loop)
+    n = round((top_speed_mps - min_speed_mps) / step_mps)
+    order = course.by_priority() if all_paths else course.by_priority()[:1]
+    tried: list[tuple[str, float, bool]] = []
+    best: tuple[float, str, RunResult] | None = None
+    for k in order:
+        name = course.paths[k].name
+        length = sim.paths[k].length_m
+        for j in range(n + 1):
+            v = round(top_speed_mps - j * step_mps, 6)
+            if best is not None and length / v >= best[2].time_s:
+                break  # even at a constant v all the way it cannot arrive sooner
+            result = sim.run(ConstantSpeed(v, path_name=name))
+            tried.append((name, v, result.success))
+            if result.success:
+                if best is None or result.time_s < best[2].time_s:
+                    best = (v, name, result)
+                break
+    if best is None:
+        return ConstantSearch(None, None, None, tuple(tried))
+    return ConstantSearch(best[0], best[1], best[2], tuple(tried))

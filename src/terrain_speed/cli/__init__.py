@@ -12,5 +12,6 @@ from terrain_speed.cli._app import app, main
 from terrain_speed.cli import sim_commands  # noqa: E402, F401  isort: skip
 from terrain_speed.cli import data_commands  # noqa: E402, F401  isort: skip
 from terrain_speed.cli import model_commands  # noqa: E402, F401  isort: skip
+from terrain_speed.cli import plan_commands  # noqa: E402, F401  isort: skip
 
 __all__ = ["app", "main"]

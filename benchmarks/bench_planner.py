@@ -1,0 +1,115 @@
+"""The planner's cost: one tick (uncertainty included) and its share of a closed-loop run.
+
+Run: .venv/bin/python benchmarks/bench_planner.py [--models DIR] [--repeats 5]
+
+1. Per tick: the adaptive planner with the learned models (K noisy samples per prediction,
+   section V-D) is called on recorded observations of a case-study run; the median and the
+   99th percentile of single calls are printed against the issue's 100 us target.
+2. Share: the same closed-loop run with the planner timed inside the loop; the planner's
+   share is its time over the run's wall time.
+Both in one process, on the same course (case study, mu = 0.09, walls variant).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+from terrain_speed.casestudy import VARIANTS, course_path, with_variant
+from terrain_speed.course import load_course
+from terrain_speed.planner import AdaptivePlanner
+from terrain_speed.sim import Observation, Simulation
+from terrain_speed.speed_models import LearnedSpeedModels
+
+
+class Timed:
+    """Wraps a controller and adds up the wall time of its calls."""
+
+    def __init__(self, inner: AdaptivePlanner):
+        self.inner = inner
+        self.spent_s = 0.0
+        self.calls = 0
+
+    @property
+    def active_path(self) -> int:
+        return self.inner.active_path
+
+    @property
+    def halted(self) -> str | None:
+        return self.inner.halted
+
+    def reset(self, course, paths) -> None:  # type: ignore[no-untyped-def]
+        self.inner.reset(course, paths)
+
+    def __call__(self, obs: Observation) -> tuple[float, float]:
+        t0 = time.perf_counter()
+        out = self.inner(obs)
+        self.spent_s += time.perf_counter() - t0
+        self.calls += 1
+        return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--models", type=Path, default=None)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--mu", type=float, default=0.09)
+    args = ap.parse_args()
+    models = LearnedSpeedModels.load(args.models)
+    course = with_variant(load_course(course_path()), VARIANTS["walls"], args.mu)
+    sim = Simulation(course)
+
+    shares, runs = [], []
+    for _ in range(args.repeats):
+        timed = Timed(AdaptivePlanner(models))
+        r = sim.run(timed)
+        shares.append(timed.spent_s / r.wall_time_s)
+        runs.append(r)
+    r = runs[-1]
+    tr = r.traces
+    print(
+        f"closed loop ({course.name}, mu={args.mu:g}): {r.time_s:.1f} s simulated, "
+        f"success={r.success}, {len(tr['time_s'])} ticks, wall {r.wall_time_s:.2f} s"
+    )
+    print(
+        f"planner share of the run's wall time: median {statistics.median(shares):.1%} "
+        f"(min {min(shares):.1%}, max {max(shares):.1%}, {args.repeats} runs)"
+    )
+
+    # Single ticks on the recorded observations, replayed through a fresh planner.
+    planner = AdaptivePlanner(models)
+    planner.reset(course, sim.paths)
+    obs = [
+        Observation(
+            float(tr["time_s"][k]),
+            float(tr["x_m"][k]),
+            float(tr["y_m"][k]),
+            float(tr["z_m"][k]),
+            float(tr["yaw_rad"][k]),
+            float(tr["speed_mps"][k]),
+            sim.paths[int(tr["path"][k])].nearest_index(float(tr["x_m"][k]), float(tr["y_m"][k])),
+            float(tr["deviation_m"][k]),
+        )
+        for k in range(len(tr["time_s"]))
+        if int(tr["path"][k]) == int(tr["path"][-1])
+    ]
+    planner.active_path = int(tr["path"][-1])
+    times = np.empty(len(obs))
+    for k, o in enumerate(obs):
+        t0 = time.perf_counter_ns()
+        planner(o)
+        times[k] = (time.perf_counter_ns() - t0) / 1e3
+    med, p99 = float(np.median(times)), float(np.percentile(times, 99))
+    print(
+        f"one planner tick (K={models.settings.samples} samples per prediction): median "
+        f"{med:.1f} us, p99 {p99:.1f} us over {len(times)} ticks; target <= 100 us median: "
+        f"{'met' if med <= 100.0 else 'NOT met'}"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,239 @@
+"""The case study of section VI: the adaptive planner against the baselines, cell by cell.
+
+A cell is (friction mu, variant, planner). The variants are the paper's two: walls at 1 m with
+delta = 1 m, and open ground with delta = 3 m, both made from one course file by overriding
+`walls` and `deviation_m`. Planners: the adaptive planner, constant 0.2 and 2.0 m/s (the
+paper's), Nav2's curvature-regulated pure pursuit, and the best safe constant speed (found
+by search, the bar adaptation must beat).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import importlib.resources
+import json
+import os
+import pickle
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import Any
+
+import terrain_speed
+from terrain_speed.baselines import ConstantSpeed, CurvatureRegulated, best_safe_constant_speed
+from terrain_speed.course import Course, build_course, load_course, parse_course
+from terrain_speed.planner import AdaptivePlanner, PlannerParams
+from terrain_speed.scene import PhysicsParams
+from terrain_speed.sim import Controller, LoopParams, RunResult, Simulation
+from terrain_speed.speed_interface import SpeedModels
+from terrain_speed.vehicle import VehicleParams
+
+MUS = (1.0, 0.5, 0.09, 0.05, 0.009)  # section VI: the flat data's frictions
+PLANNERS = ("adaptive", "constant_0.2", "constant_2.0", "curvature", "best_constant")
+
+
+@dataclasses.dataclass(frozen=True)
+class Variant:
+    """An obstacle configuration of the case study (section VI)."""
+
+    name: str
+    walls: bool
+    deviation_m: float
+
+
+VARIANTS = {
+    "walls": Variant("walls", walls=True, deviation_m=1.0),
+    "open": Variant("open", walls=False, deviation_m=3.0),
+}
+
+
+def course_path() -> Path:
+    """Returns the packaged case-study course file."""
+    return Path(str(importlib.resources.files("terrain_speed") / "courses" / "case_study.yaml"))
+
+
+def with_variant(course: Course, variant: Variant, mu: float | None = None) -> Course:
+    """Returns `course` with the variant's walls and delta (and friction `mu`, if given)."""
+    data = course.spec.model_dump()
+    data["walls"] = variant.walls
+    data["deviation_m"] = variant.deviation_m
+    if mu is not None:
+        data["friction"] = mu
+        for zone in data["zones"]:
+            zone["friction"] = mu
+    data["name"] = f"{course.name}_{variant.name}"
+    return build_course(parse_course(data, source=f"{course.name} ({variant.name})"))
+
+
+def make_controller(
+    planner: str, models: SpeedModels | None, speed_mps: float | None = None
+) -> Controller:
+    """Returns the controller for a planner name ('adaptive', 'constant', 'constant_V',
+    'curvature'); 'best_constant' is a search, not one controller (see `run_cell`)."""
+    if planner == "adaptive":
+        if models is None:
+            raise ValueError("the adaptive planner needs speed models")
+        return AdaptivePlanner(models, PlannerParams())
+    if planner == "curvature":
+        return CurvatureRegulated()
+    if planner.startswith("constant"):
+        v = speed_mps if planner == "constant" else float(planner.split("_", 1)[1])
+        if v is None:
+            raise ValueError("a constant-speed planner needs a speed")
+        return ConstantSpeed(v)
+    raise ValueError(f"unknown planner {planner!r} (one of {', '.join(PLANNERS)})")
+
+
+@dataclasses.dataclass
+class Cell:
+    """One case-study run: its row of the results table and the run itself (for figures)."""
+
+    row: dict[str, Any]
+    result: RunResult | None  # None: best_constant found no safe speed
+
+
+def result_row(
+    course: Course, variant: str, mu: float, planner: str, speed: float | None, r: RunResult | None
+) -> dict[str, Any]:
+    """Returns one results.json row (the report's contract)."""
+    row: dict[str, Any] = {
+        "course": course.name,
+        "variant": variant,
+        "mu": mu,
+        "delta_m": course.deviation_m,
+        "planner": planner,
+        "speed_mps": speed,
+    }
+    if r is None:
+        row.update(
+            success=False,
+            time_s=None,
+            max_deviation_m=None,
+            replans=0,
+            path_taken=None,
+            mean_speed_mps=None,
+            abort_reason="no constant speed on the 0.1 m/s grid succeeds",
+        )
+        return row
+    row.update(
+        success=r.success,
+        time_s=round(r.time_s, 3),
+        max_deviation_m=round(r.max_deviation_m, 4),
+        replans=r.replans,
+        path_taken=r.path_taken,
+        mean_speed_mps=round(r.mean_speed_mps, 4),
+        reached_goal=r.reached_goal,
+        flipped=r.flipped,
+        stalled=r.stalled,
+        wall_contact=r.wall_contact,
+        halted=r.halted,
+        abort_reason=r.abort_reason,
+        wall_time_s=round(r.wall_time_s, 3),
+    )
+    return row
+
+
+def run_cell(
+    base: Course,
+    variant: Variant,
+    mu: float,
+    planner: str,
+    models: SpeedModels | None,
+    vehicle: VehicleParams | None = None,
+    physics: PhysicsParams | None = None,
+    loop: LoopParams | None = None,
+) -> Cell:
+    """Runs one cell of the case study from rest at the start."""
+    course = with_variant(base, variant, mu)
+    if planner == "best_constant":
+        found = best_safe_constant_speed(course, vehicle, physics, loop)
+        return Cell(
+            result_row(course, variant.name, mu, planner, found.speed_mps, found.result),
+            found.result,
+        )
+    controller = make_controller(planner, models)
+    result = Simulation(course, vehicle, physics, loop).run(controller)
+    speed = controller.speed_mps if isinstance(controller, ConstantSpeed) else None
+    return Cell(result_row(course, variant.name, mu, planner, speed, result), result)
+
+
+def models_key(models_dir: Path) -> str:
+    """Returns a sha256 over a models directory's files (names and bytes)."""
+    h = hashlib.sha256()
+    for f in sorted(Path(models_dir).iterdir()):
+        if f.is_file() and not f.name.startswith("."):
+            h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()
+
+
+def cell_key(course: Course, variant: str, mu: float, planner: str, models: str) -> str:
+    """Returns the cache key of a cell: everything its outcome depends on."""
+    payload = {
+        "course": course.spec.model_dump(mode="json"),
+        "variant": variant,
+        "mu": mu,
+        "planner": planner,
+        "models": models if planner == "adaptive" else "",
+        "vehicle": VehicleParams().hash(),
+        "physics": dataclasses.asdict(PhysicsParams()),
+        "planner_params": repr(PlannerParams()),
+        "package": terrain_speed.__version__,
+    }
+    return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
+
+
+def _cached(path: Path) -> Cell | None:
+    """Returns the cell stored at `path` if its sha256 sidecar matches, else None."""
+    side = path.with_name(path.name + ".sha256")
+    if not (path.exists() and side.exists()):
+        return None
+    data = path.read_bytes()
+    if hashlib.sha256(data).hexdigest() != side.read_text().strip():
+        return None  # corrupt or truncated: recompute, never use it
+    cell = pickle.loads(data)
+    return cell if isinstance(cell, Cell) else None
+
+
+def _store(path: Path, cell: Cell) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = pickle.dumps(cell)
+    for target, blob in ((path, data), (path.with_name(path.name + ".sha256"), None)):
+        tmp = target.with_name(f".{target.name}.tmp")
+        tmp.write_bytes(blob if blob is not None else hashlib.sha256(data).hexdigest().encode())
+        os.replace(tmp, target)
+
+
+def run_case_study(
+    models: SpeedModels | None,
+    mus: Iterable[float] = MUS,
+    variants: Iterable[str] = tuple(VARIANTS),
+    planners: Iterable[str] = PLANNERS,
+    course: Course | None = None,
+    on_cell: Callable[[Cell], None] | None = None,
+    cache_dir: Path | None = None,
+    models_id: str = "",
+) -> list[Cell]:
+    """Runs every (mu, variant, planner) cell and returns them in that order.
+
+    With `cache_dir`, a cell whose key (course, cell, `models_id`, vehicle, physics, planner
+    settings, package version) was run before is read back instead of run again.
+    """
+    base = course or load_course(course_path())
+    cells = []
+    for mu in mus:
+        for name in variants:
+            for planner in planners:
+                path = None
+                cell = None
+                if cache_dir is not None:
+                    key = cell_key(base, name, mu, planner, models_id)
+                    path = Path(cache_dir) / f"{key[:24]}.pkl"
+                    cell = _cached(path)
+                if cell is None:
+                    cell = run_cell(base, VARIANTS[name], mu, planner, models)
+                    if path is not None:
+                        _store(path, cell)
+                cells.append(cell)
+                if on_cell is not None:
+                    on_cell(cell)
+    return cells

@@ -1,0 +1,233 @@
+"""Commands over the planner: run (one course, one planner) and demo (the whole pipeline)."""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from terrain_speed.cli._app import InputError, app, print_json, user_errors
+from terrain_speed.course import MU_MAX, MU_MIN, Course, load_course
+from terrain_speed.speed_interface import SpeedModels
+from terrain_speed.vehicle import VehicleParams
+
+_VEHICLE = VehicleParams()
+PLANNER_NAMES = ("adaptive", "constant", "curvature")
+
+
+@contextlib.contextmanager
+def _plan_errors() -> Iterator[None]:
+    """Turns model-file, store and fault-spec errors into the CLI's error contract."""
+    with user_errors():
+        try:
+            yield
+        except InputError:
+            raise
+        except Exception as err:
+            problems = getattr(err, "problems", None)
+            if type(err).__name__ in ("ModelFileError", "StoreError", "TrainingError", "GridError"):
+                raise InputError(problems or [str(err)]) from None
+            raise
+
+
+def load_models(models_dir: Path | None) -> SpeedModels:
+    """Returns the learned speed models of a directory (default: the packaged set)."""
+    try:
+        from terrain_speed.speed_models import LearnedSpeedModels
+    except ImportError as err:  # the learning layer is not installed in this build
+        raise InputError(f"--models: the speed models cannot be loaded ({err})") from None
+    return LearnedSpeedModels.load(models_dir)
+
+
+def _check(problems: list[str], flag: str, value: float, lo: float, hi: float) -> None:
+    if not (math.isfinite(value) and lo <= value <= hi):
+        problems.append(f"{flag}: {value} is outside [{lo}, {hi}]")
+
+
+@app.command()
+def run(
+    course_file: Path = typer.Argument(..., metavar="COURSE", help="Course YAML file."),
+    planner: str = typer.Option("adaptive", help="adaptive | constant | curvature."),
+    speed: float | None = typer.Option(None, help="Constant speed, m/s (--planner constant)."),
+    mu: float | None = typer.Option(None, help="Override every surface's friction."),
+    delta: float | None = typer.Option(None, help="Override the allowed deviation, m."),
+    models: Path | None = typer.Option(None, help="Models directory (default: packaged set)."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    plot: Path | None = typer.Option(None, help="Write the track coloured by speed (PNG)."),
+    fault: list[str] = typer.Option([], help="Inject a fault, KIND=LEVEL (repeatable)."),
+    seed: int = typer.Option(0, help="Seed of the injected faults' noise."),
+) -> None:
+    """Drive a course with a planner (paper section VI) and report the outcome."""
+    from terrain_speed.baselines import ConstantSpeed, CurvatureRegulated
+    from terrain_speed.planner import AdaptivePlanner
+    from terrain_speed.sim import Controller, Simulation
+
+    with _plan_errors():
+        problems: list[str] = []
+        if planner not in PLANNER_NAMES:
+            problems.append(f"--planner: {planner!r} is not one of {', '.join(PLANNER_NAMES)}")
+        if planner == "constant" and speed is None:
+            problems.append("--speed: required with --planner constant")
+        if speed is not None:
+            if planner != "constant":
+                problems.append("--speed: only with --planner constant")
+            _check(problems, "--speed", speed, 0.01, _VEHICLE.top_speed_mps)
+        if mu is not None:
+            _check(problems, "--mu", mu, MU_MIN, MU_MAX)
+        if delta is not None:
+            _check(problems, "--delta", delta, 0.01, 20.0)
+        if plot is not None and plot.suffix.lower() != ".png":
+            problems.append(f"--plot: {plot} must end in .png")
+        faults = _parse_faults(fault, problems)
+        if problems:
+            raise InputError(problems)
+        course: Course = load_course(course_file)
+        if mu is not None or delta is not None:
+            course = course.with_overrides(friction=mu, deviation_m=delta)
+        controller: Controller
+        if planner == "adaptive":
+            controller = AdaptivePlanner(load_models(models))
+        elif planner == "constant":
+            assert speed is not None
+            controller = ConstantSpeed(speed)
+        else:
+            controller = CurvatureRegulated()
+        sim = Simulation(course)
+        if faults:
+            from terrain_speed.faults import apply_faults
+
+            controller = apply_faults(sim, controller, faults, seed)
+        result = sim.run(controller)
+    out: dict[str, Any] = {
+        "course": course.name,
+        "planner": planner,
+        "speed_mps": speed,
+        "mu": course.spec.friction,
+        "delta_m": course.deviation_m,
+        "faults": [f.spec for f in faults],
+        **result.metrics(),
+        "path_taken": result.path_taken,
+        "replans": result.replans,
+        "mean_speed_mps": round(result.mean_speed_mps, 4),
+    }
+    decisions = result.info.get("decisions")
+    if decisions is not None:
+        out["events"] = decisions["events"]
+    if plot is not None:
+        from terrain_speed.report import save_speed_maps
+
+        save_speed_maps(plot, [(planner, course, result)], f"{course.name}, mu={out['mu']:g}")
+    if json_out:
+        print_json(out)
+        return
+    for key, value in out.items():
+        print(f"{key:>20}: {value}")
+
+
+def _parse_faults(specs: list[str], problems: list[str]) -> list[Any]:
+    if not specs:
+        return []
+    try:
+        from terrain_speed.faults import parse_faults
+    except ImportError as err:
+        problems.append(f"--fault: fault injection is not available in this build ({err})")
+        return []
+    try:
+        return list(parse_faults(specs))
+    except ValueError as err:
+        problems.extend(f"--fault: {line}" for line in str(err).splitlines())
+        return []
+
+
+@app.command()
+def demo(
+    out: Path = typer.Option(Path("out/demo"), "--out", help="Report folder to write."),
+    quick: bool = typer.Option(False, help="Quick sweep preset and a subset of the study."),
+    workers: int = typer.Option(2, help="Worker processes for the sweeps."),
+) -> None:
+    """Sweeps (cached), labels, training, then the case study and its report (section VI)."""
+    from terrain_speed import casestudy, report
+
+    with _plan_errors():
+        t0 = time.perf_counter()
+        models = _build_models(out, quick, workers)
+        mus = (1.0, 0.09) if quick else casestudy.MUS
+        planners = casestudy.PLANNERS
+        variants = tuple(casestudy.VARIANTS)
+        base = load_course(casestudy.course_path())
+
+        def show(cell: casestudy.Cell) -> None:
+            r = cell.row
+            print(
+                f"  mu={r['mu']:<6g} {r['variant']:<6} {r['planner']:<13} "
+                f"{'ok  ' if r['success'] else 'FAIL'} "
+                f"t={r['time_s'] if r['time_s'] is not None else '-':<8} "
+                f"{r.get('abort_reason') or ''}",
+                flush=True,
+            )
+
+        print(f"case study: {len(mus)} mu x {len(variants)} variants x {len(planners)} planners")
+        cells = casestudy.run_case_study(
+            models,
+            mus,
+            variants,
+            planners,
+            base,
+            on_cell=show,
+            cache_dir=out / "cache" / "cells",
+            models_id=casestudy.models_key(out / "models"),
+        )
+        courses = {
+            (mu, v): casestudy.with_variant(base, casestudy.VARIANTS[v], mu)
+            for mu in mus
+            for v in variants
+        }
+        files = report.write_report(out, cells, courses)
+    rows = [c.row for c in cells]
+    print(report.markdown_table(rows))
+    for line in report.verdicts(rows):
+        print(f"- {line}")
+    print(f"wrote {', '.join(str(f) for f in files)} in {time.perf_counter() - t0:.0f} s")
+
+
+def _build_models(out: Path, quick: bool, workers: int) -> SpeedModels:
+    """Runs (or reuses) the sweeps, labels and training, and loads the models trained."""
+    try:
+        from terrain_speed.labels import write_labels
+        from terrain_speed.speed_models import LearnedSpeedModels, ModelFileError
+        from terrain_speed.sweep import KINDS, SweepSettings, load_grid, run_sweep
+        from terrain_speed.train import load_labels, train_all
+    except ImportError as err:
+        raise InputError(f"demo: the learning pipeline is not available ({err})") from None
+    preset = "quick" if quick else "seed"
+    data_dir = out / "data" / preset
+    settings = SweepSettings(workers=workers)
+    for kind in KINDS:
+        t = time.perf_counter()
+        summary = run_sweep(kind, load_grid(kind, preset=preset), data_dir, settings)
+        print(
+            f"sweep {kind}: {summary.trials} trials, {summary.ran} run, {summary.skipped} "
+            f"cached ({summary.provenance_hash[:12]}) in {time.perf_counter() - t:.0f} s",
+            flush=True,
+        )
+    labels_dir = data_dir / "labels"
+    write_labels(data_dir, labels_dir)
+    models_dir = out / "models"
+    wanted = dict(load_labels(labels_dir).sha256)
+    if models_dir.is_dir():
+        try:
+            models = LearnedSpeedModels.load(models_dir)
+        except ModelFileError:
+            models = None  # corrupt or partial: retrain
+        if models is not None and models.networks["flat"].metadata.get("labels_sha256") == wanted:
+            print(f"speed models in {models_dir} are trained on these labels: reused")
+            return models
+    t = time.perf_counter()
+    train_all(labels_dir, models_dir)
+    print(f"trained the speed models into {models_dir} in {time.perf_counter() - t:.0f} s")
+    return LearnedSpeedModels.load(models_dir)

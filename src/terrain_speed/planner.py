@@ -1,0 +1,518 @@
+"""The proactive speed planner of sections V-B-2 and V-C-3: a `Controller` for the closed loop.
+
+Every control tick it reads the terrain ahead the way on-board sensors would (the friction of
+the path points ahead, the ramps within a sensing range), asks the speed models for a safe
+speed, and steers with the same pure pursuit as every baseline (section V-A):
+
+=====================  ===================================================================
+step                   what it does
+=====================  ===================================================================
+look-ahead             L = models.lookahead_m(mu) for the lowest mu within L (Table I)
+turn scan              theta = max |path heading - vehicle heading| over the points up to L
+                       (eq. 3, Fig. 5): a sharp near turn is never hidden by a gentle far one
+flat speed             models.flat_max_speed(mu, theta, delta), uncertainty-adjusted (V-D)
+alignment check        a higher speed only after |phi_x - psi_tau| < epsilon for n_a ticks
+                       (eq. 4); a lower one at once
+ramps                  within the sensing range: traversability (V-C-2); if traversable the
+                       speed decision block bounds the speed by the uphill minimum / downhill
+                       maximum from the reaction distance L before the ramp to its end (V-C-3)
+replanning             an untraversable ramp ahead: switch to the next path by priority
+                       (shortest first) that passes within delta/2 of the vehicle; none: stop
+                       short of the ramp and set `halted` with the reason
+fallback               a non-finite observation or model output: command a stop this tick,
+                       record why, and halt for good if it lasts `fallback_halt_s`
+=====================  ===================================================================
+
+`decision_trace()` returns, per tick, the inputs, the prediction and its sigma, the active
+bound and why it was active. The planner sees the learned models only through `SpeedModels`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+
+from terrain_speed.course import Course
+from terrain_speed.geometry import ResampledPath, wrap_angle
+from terrain_speed.pursuit import PursuitParams, yaw_rate_radps
+from terrain_speed.sim import Observation
+from terrain_speed.speed_interface import SpeedModels, SpeedPrediction
+
+# Names of the bound that set a tick's commanded speed (the trace's `bound` column).
+BOUND_FLAT = "flat"  # the flat network's speed, taken as predicted
+BOUND_HOLD = "alignment_hold"  # a faster flat speed withheld by the alignment check (eq. 4)
+BOUND_UPHILL = "uphill_min"  # raised to the uphill minimum of a ramp ahead
+BOUND_DOWNHILL = "downhill_max"  # lowered to the downhill maximum of a ramp ahead
+BOUND_HALT = "halt"  # stopping for good (no traversable path, or a lasting fault)
+BOUND_FALLBACK = "fallback"  # stopping this tick: an input or a prediction was not finite
+
+
+@dataclasses.dataclass(frozen=True)
+class PlannerParams:
+    """Settings of the adaptive planner (the paper leaves epsilon and n_a unstated)."""
+
+    top_speed_mps: float = 2.0  # the Jackal's maximum speed; never command more
+    alignment_eps_rad: float = 0.1  # epsilon of eq. (4), ~6 degrees
+    alignment_ticks: int = 10  # n_a of eq. (4): 0.2 s at the 50 Hz control rate
+    # Ramps are seen this far ahead (or L, whichever is larger): a terrain camera's or
+    # lidar's range, and long enough that a ramp found untraversable is seen a full Table I
+    # look-ahead (<= 15 m) before the reaction distance, leaving room to slow for the turn
+    # onto the path switched to.
+    sensing_range_m: float = 20.0
+    traversable_probability: float = 0.5  # below: not traversable (section V-C-2)
+    # The ramp bound holds until the whole vehicle is off the ramp: half the wheelbase plus a
+    # wheel radius (0.131 + 0.098 m) past the ramp's end.
+    ramp_exit_margin_m: float = 0.23
+    # With walls at delta the body, not its centre, must stay inside: the flat speed is asked
+    # for delta minus the farthest reach of the body from its centre in the x-y plane, a
+    # tyre's outer corner: hypot(0.131 + 0.098, 0.1878 + 0.02) = 0.31 m.
+    wall_clearance_m: float = 0.31
+    replan_radius_fraction: float = 0.5  # switch only to a path within this * delta
+    fallback_halt_s: float = 1.0  # a fault lasting this long halts the vehicle for good
+    control_dt_s: float = 0.02  # the loop's tick (50 Hz), for counting fallback time
+    pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
+
+
+@dataclasses.dataclass(frozen=True)
+class RampAhead:
+    """A ramp of one path as the planner sees it: where it lies along the path and its mu."""
+
+    index: int  # position in the path's ramp list
+    s_start_m: float  # arc length where the ramp starts
+    s_end_m: float  # arc length where it ends (start + run)
+    length_m: float  # along the slope
+    angle_rad: float  # + climbs, - descends
+    mu: float  # lowest friction on the ramp
+
+
+@dataclasses.dataclass(frozen=True)
+class RampJudgement:
+    """The models' verdict on one ramp, made once when it first came into sensing range."""
+
+    probability: float  # traversability (section V-C-2)
+    traversable: bool
+    bound: SpeedPrediction | None  # uphill minimum or downhill maximum; None if untraversable
+
+
+# --- the math, as pure functions -----------------------------------------------------------
+def turn_angle_rad(heading_rad: np.ndarray, yaw_rad: float) -> float:
+    """Returns theta of eq. (3): the largest |path heading - vehicle heading| over the points
+    given (the path from the vehicle up to the look-ahead, Fig. 5)."""
+    if heading_rad.size == 0:
+        return 0.0
+    diff = np.remainder(heading_rad - yaw_rad + math.pi, 2.0 * math.pi) - math.pi
+    return float(np.max(np.abs(diff)))
+
+
+def is_aligned(yaw_rad: float, path_heading_rad: float, eps_rad: float) -> bool:
+    """Returns whether eq. (4) holds: |phi_x - psi_tau| < epsilon."""
+    return abs(wrap_angle(yaw_rad - path_heading_rad)) < eps_rad
+
+
+def alignment_gate(
+    flat_mps: float, previous_mps: float, aligned_ticks: int, required_ticks: int
+) -> tuple[float, bool]:
+    """Returns (speed, held): a speed above the previous command is taken only after
+    `required_ticks` aligned ticks (eq. 4); a lower one is always taken at once."""
+    if flat_mps > previous_mps and aligned_ticks < required_ticks:
+        return previous_mps, True
+    return flat_mps, False
+
+
+def speed_decision(
+    speed_mps: float, bounds: list[tuple[str, float]]
+) -> tuple[float, str | None, float]:
+    """Returns (speed, bound kind or None, bound value): the speed decision block (V-C-3).
+
+    `bounds` lists (kind, value) of the ramps whose reaction window holds the vehicle, the
+    nearest ramp first. An uphill minimum raises the speed, a downhill maximum lowers it;
+    where two bounds cannot both hold, the nearest ramp's wins.
+    """
+    active: str | None = None
+    active_value = math.nan
+    lo, hi = 0.0, math.inf
+    for k, (kind, value) in enumerate(bounds):
+        if kind == BOUND_UPHILL:
+            if value > hi and k > 0:
+                continue  # conflicts with a nearer downhill maximum: the nearer one wins
+            lo = max(lo, value)
+        else:
+            if value < lo and k > 0:
+                continue
+            hi = min(hi, value)
+    if speed_mps < lo:
+        speed_mps, active, active_value = lo, BOUND_UPHILL, lo
+    if speed_mps > hi:
+        speed_mps, active, active_value = hi, BOUND_DOWNHILL, hi
+    return speed_mps, active, active_value
+
+
+def _finite(*values: float) -> bool:
+    return all(math.isfinite(v) for v in values)
+
+
+# --- the planner ---------------------------------------------------------------------------
+class AdaptivePlanner:
+    """Proactive speed planning with replanning (sections V-B-2, V-C-3) as a `Controller`."""
+
+    def __init__(self, models: SpeedModels, params: PlannerParams | None = None):
+        self.models = models
+        self.params = params or PlannerParams()
+        self.active_path = 0
+        self.halted: str | None = None
+        self._paths: list[ResampledPath] = []
+        self._course: Course | None = None
+
+    # --- Controller protocol ---------------------------------------------------------------
+    def reset(self, course: Course, paths: list[ResampledPath]) -> None:
+        """Senses every path's friction and ramps, and starts on the shortest path."""
+        self._course = course
+        self._paths = paths
+        self._priority = course.by_priority()
+        self.active_path = self._priority[0]
+        self.halted = None
+        self._delta_m = course.deviation_m
+        clearance = self.params.wall_clearance_m if course.spec.walls else 0.0
+        # The flat model is asked for the room the vehicle's centre has (see PlannerParams).
+        self._delta_flat_m = max(0.05, self._delta_m - clearance)
+        # mu of the surface at every resampled point: what the on-board sensors report.
+        self._mu = [course.friction_at(p.points_m[:, 0], p.points_m[:, 1]) for p in paths]
+        self._ramps = [self._sense_ramps(course, k, p) for k, p in enumerate(paths)]
+        self._judged: dict[tuple[int, int], RampJudgement] = {}
+        self._rejected: set[int] = set()
+        self._aligned_ticks = 0
+        self._previous_mps = 0.0
+        self._fault_ticks = 0
+        self._index_shift = -1  # set on a path switch: the loop's index refers to the old path
+        self._trace: list[tuple[Any, ...]] = []
+        self._events: list[str] = []
+
+    def __call__(self, obs: Observation) -> tuple[float, float]:
+        """Returns (commanded speed, yaw rate) for this tick and records the decision."""
+        p = self.params
+        if self.halted is not None:
+            return self._halt(obs, self.halted)
+        fault = self._check_observation(obs)
+        if fault:
+            return self._fallback(obs, fault)
+        path_k = self.active_path
+        path = self._paths[path_k]
+        i = obs.path_index if self._index_shift < 0 else self._index_shift
+        self._index_shift = -1
+        s = float(path.s_m[i])
+        # Look-ahead by the lowest mu within it (Table I); a lower mu ahead lengthens it.
+        mu, lookahead = self._mu_and_lookahead(path_k, i)
+        if not _finite(mu, lookahead) or lookahead < 0.0:
+            return self._fallback(obs, f"look-ahead not finite (mu={mu}, L={lookahead})")
+        sensing = max(p.sensing_range_m, lookahead)
+
+        # Ramps within sensing range: judge each once; replan around an untraversable one.
+        ramp_bounds: list[tuple[str, float]] = []
+        why_ramp = ""
+        for ramp in self._ramps[path_k]:
+            if ramp.s_end_m + p.ramp_exit_margin_m < s or ramp.s_start_m - s > sensing:
+                continue
+            judgement = self._judge(path_k, ramp)
+            if not judgement.traversable:
+                return self._replan_or_halt(obs, ramp, judgement)
+            if ramp.s_start_m - s <= lookahead and judgement.bound is not None:
+                kind = BOUND_UPHILL if ramp.angle_rad > 0 else BOUND_DOWNHILL
+                bound_mps = judgement.bound.value_mps
+                if not math.isfinite(bound_mps):
+                    return self._fallback(obs, f"ramp {ramp.index} bound not finite")
+                ramp_bounds.append((kind, bound_mps))
+                if not why_ramp:
+                    why_ramp = (
+                        f"ramp {ramp.index} ({ramp.length_m:g} m at {ramp.angle_rad:+.2f} rad) "
+                        f"{max(0.0, ramp.s_start_m - s):.1f} m ahead, within L={lookahead:g} m"
+                    )
+
+        # Turn scan (eq. 3) up to the look-ahead, then the flat network (V-B-2).
+        j = min(len(path), i + 1 + int(lookahead / path.spacing_m))
+        theta = turn_angle_rad(path.heading_rad[i:j], obs.yaw_rad)
+        pred = self.models.flat_max_speed(mu, theta, self._delta_flat_m)
+        if not _finite(pred.value_mps, pred.std_mps):
+            return self._fallback(obs, f"flat prediction not finite ({pred.value_mps})")
+        flat = min(max(pred.value_mps, 0.0), p.top_speed_mps)
+
+        # Alignment check (eq. 4) against the path from the vehicle to the pursuit goal: the
+        # nearest point's heading alone still points along the leg before a corner while the
+        # vehicle is already in the turn. Then the speed decision block (V-C-3).
+        ja = min(len(path), i + 1 + p.pursuit.horizon_points)
+        if turn_angle_rad(path.heading_rad[i:ja], obs.yaw_rad) < p.alignment_eps_rad:
+            self._aligned_ticks += 1
+        else:
+            self._aligned_ticks = 0
+        v, held = alignment_gate(flat, self._previous_mps, self._aligned_ticks, p.alignment_ticks)
+        bound = BOUND_HOLD if held else BOUND_FLAT
+        bound_value = v
+        why = (
+            f"heading off the path for {p.alignment_ticks - self._aligned_ticks} more tick(s)"
+            if held
+            else f"turn {math.degrees(theta):.0f} deg within L={lookahead:g} m at mu={mu:g}"
+        )
+        v, ramp_kind, ramp_value = speed_decision(v, ramp_bounds)
+        if ramp_kind is not None:
+            bound, bound_value, why = ramp_kind, ramp_value, why_ramp
+        v = min(max(v, 0.0), p.top_speed_mps)
+        w = self._steer(path, i, obs)
+        self._previous_mps = v
+        self._fault_ticks = 0
+        self._record(obs, s, mu, lookahead, theta, pred, bound, bound_value, why, v)
+        return v, w
+
+    # --- sensing and judging ---------------------------------------------------------------
+    def _sense_ramps(self, course: Course, k: int, path: ResampledPath) -> list[RampAhead]:
+        out = []
+        mu = self._mu[k]
+        for j, r in enumerate(course.paths[k].ramps):
+            s0, s1 = r.at_m, r.at_m + r.run_m
+            on = (path.s_m >= s0 - 1e-9) & (path.s_m <= s1 + 1e-9)
+            mu_r = float(mu[on].min()) if on.any() else float(mu[0])
+            out.append(RampAhead(j, s0, s1, r.length_m, r.angle_rad, mu_r))
+        return out
+
+    def _mu_and_lookahead(self, k: int, i: int) -> tuple[float, float]:
+        """Returns (lowest mu within the look-ahead, the look-ahead): a fixed point over
+        Table I's bins, since a lower mu ahead asks for a longer look-ahead."""
+        mus = self._mu[k]
+        spacing = self._paths[k].spacing_m
+        mu = float(mus[i])
+        lookahead = float(self.models.lookahead_m(mu))
+        for _ in range(4):  # four bins: the look-ahead can only grow, at most three times
+            if not math.isfinite(lookahead):
+                break
+            j = min(len(mus), i + 1 + int(lookahead / spacing))
+            mu_ahead = float(mus[i:j].min())
+            if mu_ahead >= mu:
+                break
+            mu = mu_ahead
+            lookahead = float(self.models.lookahead_m(mu))
+        return mu, lookahead
+
+    def _judge(self, k: int, ramp: RampAhead) -> RampJudgement:
+        """Returns the models' verdict on a ramp, asked once per ramp (the terrain is static,
+        and a verdict that flickered with the networks' noise would make the plan flicker)."""
+        key = (k, ramp.index)
+        judged = self._judged.get(key)
+        if judged is not None:
+            return judged
+        prob = float(self.models.ramp_traversable(ramp.length_m, ramp.angle_rad, ramp.mu))
+        # Not finite: treat as untraversable (never drive onto a ramp on a broken verdict).
+        ok = math.isfinite(prob) and prob >= self.params.traversable_probability
+        bound = None
+        if ok:
+            if ramp.angle_rad > 0:
+                bound = self.models.uphill_min_speed(ramp.mu, ramp.angle_rad, ramp.length_m)
+            else:
+                bound = self.models.downhill_max_speed(ramp.mu, ramp.angle_rad, ramp.length_m)
+            if bound.value_mps > self.params.top_speed_mps:
+                # Needs more than the vehicle has: not traversable in practice.
+                ok, bound = False, None
+        judged = RampJudgement(prob, ok, bound)
+        self._judged[key] = judged
+        self._events.append(
+            f"path {self._name(k)} ramp {ramp.index} ({ramp.length_m:g} m at "
+            f"{ramp.angle_rad:+.2f} rad, mu={ramp.mu:g}): p={prob:.2f}, "
+            + (f"bound {bound.value_mps:.2f} m/s" if bound else "not traversable")
+        )
+        return judged
+
+    def _ramp_ahead_blocked(self, k: int, s_m: float, sensing_m: float) -> RampAhead | None:
+        """Returns the first ramp of path k within sensing range of s that is untraversable."""
+        for ramp in self._ramps[k]:
+            if ramp.s_end_m + self.params.ramp_exit_margin_m < s_m:
+                continue
+            if ramp.s_start_m - s_m > sensing_m:
+                break
+            if not self._judge(k, ramp).traversable:
+                return ramp
+        return None
+
+    # --- replanning ------------------------------------------------------------------------
+    def _replan_or_halt(
+        self, obs: Observation, ramp: RampAhead, judgement: RampJudgement
+    ) -> tuple[float, float]:
+        """Switches to the next path by priority that the vehicle is on (within delta/2) and
+        whose ramps in sight are traversable (the paper's modified A*); else stops."""
+        old = self.active_path
+        self._rejected.add(old)
+        radius = self.params.replan_radius_fraction * self._delta_m
+        tried = []
+        for k in self._priority:
+            if k in self._rejected:
+                continue
+            cand = self._paths[k]
+            idx = cand.nearest_index(obs.x_m, obs.y_m, -1)
+            dist = cand.distance_m(obs.x_m, obs.y_m, idx)
+            if dist > radius:
+                tried.append(f"{self._name(k)}: {dist:.2f} m away > delta/2 = {radius:.2f} m")
+                continue
+            mu, lookahead = self._mu_and_lookahead(k, idx)
+            sensing = max(self.params.sensing_range_m, lookahead)
+            blocked = self._ramp_ahead_blocked(k, float(cand.s_m[idx]), sensing)
+            if blocked is not None:
+                self._rejected.add(k)
+                tried.append(f"{self._name(k)}: ramp {blocked.index} not traversable")
+                continue
+            self.active_path = k
+            self._index_shift = idx
+            self._events.append(
+                f"t={obs.time_s:.2f} s: replanned {self._name(old)} -> {self._name(k)} "
+                f"(ramp {ramp.index} of {self._name(old)} not traversable, p="
+                f"{judgement.probability:.2f})"
+            )
+            return self(obs)
+        reason = (
+            f"ramp {ramp.index} of path {self._name(old)} ({ramp.length_m:g} m at "
+            f"{ramp.angle_rad:+.2f} rad, mu={ramp.mu:g}) not traversable "
+            f"(p={judgement.probability:.2f}) and no other path"
+            + (f" ({'; '.join(tried)})" if tried else "")
+        )
+        return self._halt(obs, reason)
+
+    # --- stopping --------------------------------------------------------------------------
+    def _halt(self, obs: Observation, reason: str) -> tuple[float, float]:
+        if self.halted is None:
+            self.halted = reason
+            self._events.append(f"t={obs.time_s:.2f} s: halted: {reason}")
+        self._previous_mps = 0.0
+        w = 0.0
+        if self._pose_ok(obs):
+            w = self._steer(self._paths[self.active_path], obs.path_index, obs)
+        self._record(
+            obs, math.nan, math.nan, math.nan, math.nan, None, BOUND_HALT, 0.0, reason, 0.0
+        )
+        return 0.0, w
+
+    def _fallback(self, obs: Observation, fault: str) -> tuple[float, float]:
+        """Commands a stop for this tick (steering on if the pose can be trusted)."""
+        self._fault_ticks += 1
+        self._previous_mps = 0.0
+        self._aligned_ticks = 0
+        lasting = self._fault_ticks * self.params.control_dt_s >= self.params.fallback_halt_s
+        if lasting and self.halted is None:
+            self.halted = f"fault for {self.params.fallback_halt_s:g} s: {fault}"
+            self._events.append(f"t={obs.time_s}: halted: {self.halted}")
+        w = 0.0
+        if self._pose_ok(obs):
+            w = self._steer(self._paths[self.active_path], obs.path_index, obs)
+        self._record(
+            obs, math.nan, math.nan, math.nan, math.nan, None, BOUND_FALLBACK, 0.0, fault, 0.0
+        )
+        return 0.0, w
+
+    def _steer(self, path: ResampledPath, i: int, obs: Observation) -> float:
+        w = yaw_rate_radps(path, i, obs.x_m, obs.y_m, obs.yaw_rad, self.params.pursuit)
+        return w if math.isfinite(w) else 0.0
+
+    # --- checks ----------------------------------------------------------------------------
+    def _pose_ok(self, obs: Observation) -> bool:
+        n = len(self._paths[self.active_path])
+        return (
+            _finite(obs.x_m, obs.y_m, obs.yaw_rad)
+            and isinstance(obs.path_index, (int, np.integer))
+            and 0 <= obs.path_index < n
+        )
+
+    def _check_observation(self, obs: Observation) -> str:
+        """Returns why the observation cannot be used, or "" when it can."""
+        if not self._pose_ok(obs):
+            return (
+                f"pose not usable (x={obs.x_m}, y={obs.y_m}, yaw={obs.yaw_rad}, "
+                f"index={obs.path_index})"
+            )
+        if not _finite(obs.speed_mps):
+            return f"speed not finite ({obs.speed_mps})"
+        return ""
+
+    def _name(self, k: int) -> str:
+        return self._course.paths[k].name if self._course is not None else str(k)
+
+    # --- the trace -------------------------------------------------------------------------
+    def _record(
+        self,
+        obs: Observation,
+        s: float,
+        mu: float,
+        lookahead: float,
+        theta: float,
+        pred: SpeedPrediction | None,
+        bound: str,
+        bound_value: float,
+        why: str,
+        v: float,
+    ) -> None:
+        if pred is None:
+            value = mean = std = math.nan
+            in_domain = True
+        else:
+            value, mean, std, in_domain = (
+                pred.value_mps,
+                pred.mean_mps,
+                pred.std_mps,
+                pred.in_domain,
+            )
+        self._trace.append(
+            (
+                obs.time_s,
+                self.active_path,
+                s,
+                obs.speed_mps,
+                mu,
+                lookahead,
+                theta,
+                value,
+                mean,
+                std,
+                in_domain,
+                self._aligned_ticks,
+                bound,
+                bound_value,
+                why,
+                v,
+            )
+        )
+
+    TRACE_COLUMNS = (
+        "time_s",
+        "path",
+        "s_m",
+        "speed_mps",
+        "mu",
+        "lookahead_m",
+        "theta_rad",
+        "flat_value_mps",
+        "flat_mean_mps",
+        "flat_std_mps",
+        "flat_in_domain",
+        "aligned_ticks",
+        "bound",
+        "bound_mps",
+        "why",
+        "cmd_speed_mps",
+    )
+
+    def decision_trace(self) -> dict[str, Any]:
+        """Returns the per-tick decisions as named columns, plus the run's events."""
+        cols: dict[str, Any] = {}
+        rows = (
+            list(zip(*self._trace, strict=True)) if self._trace else [()] * len(self.TRACE_COLUMNS)
+        )
+        for name, col in zip(self.TRACE_COLUMNS, rows, strict=True):
+            if name in ("bound", "why"):
+                cols[name] = list(col)
+            elif name == "flat_in_domain":
+                cols[name] = np.asarray(col, dtype=bool)
+            elif name in ("path", "aligned_ticks"):
+                cols[name] = np.asarray(col, dtype=int)
+            else:
+                cols[name] = np.asarray(col, dtype=float)
+        cols["events"] = list(self._events)
+        cols["ramp_judgements"] = {
+            f"{self._name(k)}/{j}": dataclasses.asdict(v) for (k, j), v in self._judged.items()
+        }
+        return cols

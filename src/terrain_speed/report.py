@@ -1,0 +1,284 @@
+"""The case study's report folder: results.json, the Markdown table, and Figs. 10-13.
+
+Every file is written atomically (a temp file in the same folder, then os.replace);
+results.json carries its sha256 in a sidecar `results.json.sha256`, which `read_results`
+verifies.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from terrain_speed.casestudy import Cell
+from terrain_speed.course import Course
+from terrain_speed.sim import RunResult
+
+ROW_KEYS = (
+    "course",
+    "mu",
+    "delta_m",
+    "planner",
+    "speed_mps",
+    "success",
+    "time_s",
+    "max_deviation_m",
+    "replans",
+)
+
+
+class ReportError(Exception):
+    """A report file that cannot be trusted (missing, corrupt, or not matching its checksum)."""
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def write_results(path: Path, rows: Sequence[dict[str, Any]]) -> str:
+    """Writes the rows as a JSON list with a sha256 sidecar; returns the digest."""
+    data = (json.dumps(list(rows), indent=2, default=_jsonable) + "\n").encode()
+    digest = hashlib.sha256(data).hexdigest()
+    _write_atomic(path, data)
+    _write_atomic(path.with_name(path.name + ".sha256"), f"{digest}  {path.name}\n".encode())
+    return digest
+
+
+def read_results(path: Path) -> list[dict[str, Any]]:
+    """Returns the rows of a results.json after checking its sha256 sidecar."""
+    side = path.with_name(path.name + ".sha256")
+    try:
+        data = path.read_bytes()
+        expected = side.read_text().split()[0]
+    except (FileNotFoundError, IndexError) as err:
+        raise ReportError(f"{path}: (file): missing or without checksum sidecar ({err})") from None
+    if hashlib.sha256(data).hexdigest() != expected:
+        raise ReportError(f"{path}: (file): checksum mismatch; the file is corrupt")
+    rows: list[dict[str, Any]] = json.loads(data)
+    return rows
+
+
+def _jsonable(o: Any) -> Any:
+    if hasattr(o, "item"):
+        return o.item()
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def _fmt(v: Any, digits: int = 2) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.{digits}f}"
+    return str(v)
+
+
+def markdown_table(rows: Sequence[dict[str, Any]]) -> str:
+    """Returns the results table (success, time to goal, max deviation, replans) as Markdown."""
+    head = (
+        "| mu | variant | delta (m) | planner | speed (m/s) | success | time (s) "
+        "| max dev (m) | replans | path | why it ended |\n"
+        "|---:|---|---:|---|---:|---|---:|---:|---:|---|---|\n"
+    )
+    lines = []
+    for r in rows:
+        lines.append(
+            f"| {r['mu']:g} | {r.get('variant', '')} | {r['delta_m']:g} | {r['planner']} "
+            f"| {_fmt(r['speed_mps'], 1)} | {_fmt(r['success'])} | {_fmt(r['time_s'], 1)} "
+            f"| {_fmt(r['max_deviation_m'])} | {r['replans']} | {r.get('path_taken') or '-'} "
+            f"| {r.get('abort_reason') or ''} |"
+        )
+    return head + "\n".join(lines) + "\n"
+
+
+def verdicts(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """Returns the section-5 claims of issue 5, each checked against the rows, one a line."""
+    out = []
+    cells: dict[tuple[float, str], dict[str, dict[str, Any]]] = {}
+    for r in rows:
+        cells.setdefault((r["mu"], r.get("variant", "")), {})[r["planner"]] = r
+    for (mu, variant), by in sorted(cells.items(), key=lambda kv: (-kv[0][0], kv[0][1])):
+        a = by.get("adaptive")
+        if a is None:
+            continue
+        where = f"mu={mu:g} {variant}"
+        out.append(
+            f"{where}: adaptive {'succeeds' if a['success'] else 'FAILS'}"
+            + (f" in {a['time_s']:.1f} s" if a["success"] else f" ({a.get('abort_reason')})")
+        )
+        for name in ("best_constant", "curvature"):
+            b = by.get(name)
+            if b is not None and b["success"] and a["success"]:
+                faster = a["time_s"] < b["time_s"]
+                out.append(
+                    f"{where}: adaptive {a['time_s']:.1f} s vs {name} {b['time_s']:.1f} s"
+                    + (f" at {b['speed_mps']:.1f} m/s" if b["speed_mps"] else "")
+                    + (" (faster)" if faster else " (NOT faster)")
+                )
+    return out
+
+
+# --- figures -------------------------------------------------------------------------------
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _draw_course(ax: Any, course: Course) -> None:
+    for p in course.paths:
+        wp = p.waypoints_m
+        ax.plot(wp[:, 0], wp[:, 1], color="0.75", lw=1.0, zorder=1)
+        for r in p.ramps:
+            s = np.linspace(r.at_m, r.at_m + r.run_m, 5)
+            xy = _points_at(wp, s)
+            ax.plot(xy[:, 0], xy[:, 1], color="tab:red" if r.angle_rad > 0 else "tab:green", lw=4)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def _points_at(wp: np.ndarray, s: np.ndarray) -> np.ndarray:
+    seg = np.linalg.norm(np.diff(wp, axis=0), axis=1)
+    ends = np.concatenate([[0.0], np.cumsum(seg)])
+    return np.stack([np.interp(s, ends, wp[:, 0]), np.interp(s, ends, wp[:, 1])], axis=1)
+
+
+def plot_speed_map(
+    ax: Any, course: Course, result: RunResult, title: str, vmax: float = 2.0
+) -> Any:
+    """Draws the course and the driven track coloured by commanded speed (Fig. 10 style)."""
+    _draw_course(ax, course)
+    tr = result.traces
+    sc = ax.scatter(
+        tr["x_m"], tr["y_m"], c=tr["cmd_speed_mps"], s=3, cmap="viridis", vmin=0, vmax=vmax
+    )
+    decisions = result.info.get("decisions")
+    if decisions and len(tr["path"]) > 1:
+        switch = np.flatnonzero(np.diff(tr["path"]) != 0)
+        for k in switch:
+            ax.plot(tr["x_m"][k + 1], tr["y_m"][k + 1], "r*", ms=12, zorder=5)
+    status = "success" if result.success else f"fail: {result.abort_reason}"
+    ax.set_title(f"{title}\n{status}, {result.time_s:.1f} s", fontsize=9)
+    return sc
+
+
+def save_speed_maps(
+    path: Path, panels: Sequence[tuple[str, Course, RunResult]], title: str
+) -> None:
+    """Writes side-by-side speed maps (Figs. 10, 12 and 13)."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 5), squeeze=False)
+    sc = None
+    for ax, (name, course, result) in zip(axes[0], panels, strict=True):
+        sc = plot_speed_map(ax, course, result, name)
+    if sc is not None:
+        fig.colorbar(sc, ax=axes[0].tolist(), label="commanded speed (m/s)", shrink=0.8)
+    fig.suptitle(title)
+    _save(fig, path)
+
+
+def save_speed_before_turn(path: Path, result: RunResult, title: str) -> None:
+    """Writes commanded vs actual speed against time, turns marked (Fig. 11)."""
+    plt = _plt()
+    tr = result.traces
+    fig, ax = plt.subplots(figsize=(9, 4))
+    ax.plot(tr["time_s"], tr["cmd_speed_mps"], label="commanded", lw=1.5)
+    ax.plot(tr["time_s"], tr["speed_mps"], label="actual", lw=1.0)
+    decisions = result.info.get("decisions")
+    if decisions:
+        th = np.degrees(decisions["theta_rad"])
+        ax2 = ax.twinx()
+        ax2.plot(decisions["time_s"], th, color="0.6", lw=0.8, ls=":", label="theta (eq. 3)")
+        ax2.set_ylabel("turn angle ahead theta (deg)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("speed (m/s)")
+    ax.legend(loc="upper right")
+    ax.set_title(title)
+    _save(fig, path)
+
+
+def _save(fig: Any, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    os.replace(tmp, path)
+    _plt().close(fig)
+
+
+def _find(cells: Sequence[Cell], mu: float, variant: str, planner: str) -> Cell | None:
+    for c in cells:
+        r = c.row
+        if r["mu"] == mu and r.get("variant") == variant and r["planner"] == planner:
+            return c
+    return None
+
+
+def write_report(
+    out_dir: Path, cells: Sequence[Cell], courses: dict[tuple[float, str], Course]
+) -> list[Path]:
+    """Writes results.json (+ sha256), results.md and the figures that the cells allow."""
+    out_dir = Path(out_dir)
+    rows = [c.row for c in cells]
+    files = [out_dir / "results.json"]
+    write_results(files[0], rows)
+    md = "# Case study (section VI)\n\n" + markdown_table(rows) + "\n## Verdicts\n\n"
+    md += "".join(f"- {v}\n" for v in verdicts(rows))
+    _write_atomic(out_dir / "results.md", md.encode())
+    files.append(out_dir / "results.md")
+
+    def panel(
+        mu: float, variant: str, planner: str, label: str
+    ) -> tuple[str, Course, RunResult] | None:
+        c = _find(cells, mu, variant, planner)
+        if c is None or c.result is None or not c.result.traces:
+            return None
+        return (label, courses[(mu, variant)], c.result)
+
+    # Fig. 10: constant vs adaptive speed on a slippery floor (the paper uses mu = 0.09).
+    p10 = [
+        panel(0.09, "walls", "constant_0.2", "constant 0.2 m/s"),
+        panel(0.09, "walls", "constant_2.0", "constant 2.0 m/s"),
+        panel(0.09, "walls", "adaptive", "adaptive"),
+    ]
+    if all(p10):
+        f = out_dir / "fig10_speed_map_mu0.09.png"
+        save_speed_maps(f, [p for p in p10 if p], "Fig. 10: constant vs adaptive speed, mu = 0.09")
+        files.append(f)
+    # Fig. 11: commanded vs actual speed before turns on mu = 0.05.
+    c11 = _find(cells, 0.05, "walls", "adaptive")
+    if c11 is not None and c11.result is not None and c11.result.traces:
+        f = out_dir / "fig11_cmd_vs_actual_mu0.05.png"
+        save_speed_before_turn(f, c11.result, "Fig. 11: commanded vs actual speed, mu = 0.05")
+        files.append(f)
+    # Fig. 12: replanning around ramps B (mu = 0.5) and ramps A (mu = 0.09).
+    p12 = [panel(1.0, "walls", "adaptive", "mu = 1"), panel(0.5, "walls", "adaptive", "mu = 0.5")]
+    p12.append(panel(0.09, "walls", "adaptive", "mu = 0.09"))
+    if sum(p is not None for p in p12) >= 2:
+        f = out_dir / "fig12_replanning.png"
+        save_speed_maps(f, [p for p in p12 if p], "Fig. 12: replanning (red star: path switch)")
+        files.append(f)
+    # Fig. 13: delta = 1 m (walls) vs 3 m (open) at mu = 0.09.
+    p13 = [
+        panel(0.09, "walls", "adaptive", "delta = 1 m (walls)"),
+        panel(0.09, "open", "adaptive", "delta = 3 m (open)"),
+    ]
+    if all(p13):
+        f = out_dir / "fig13_delta1_vs_3.png"
+        save_speed_maps(f, [p for p in p13 if p], "Fig. 13: delta = 1 m vs 3 m, mu = 0.09")
+        files.append(f)
+    return files

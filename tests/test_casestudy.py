@@ -1,0 +1,120 @@
+"""The case study (section VI): the course matches the paper's description, and the verdicts
+of issue 5 hold in real MuJoCo runs (with the analytic stand-in speed models of
+test_planner.py, so they test the planner, not a particular training run)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from test_planner import AnalyticModels
+
+from terrain_speed.casestudy import VARIANTS, course_path, run_cell, with_variant
+from terrain_speed.course import load_course
+from terrain_speed.report import ReportError, markdown_table, read_results, write_results
+
+REPO_COURSE = Path(__file__).parents[1] / "courses" / "case_study.yaml"
+
+
+@pytest.fixture(scope="module")
+def base():
+    return load_course(course_path())
+
+
+def _turns_deg(wp: np.ndarray) -> list[float]:
+    d = np.diff(wp, axis=0)
+    h = np.arctan2(d[:, 1], d[:, 0])
+    turns = np.degrees(np.remainder(np.diff(h) + math.pi, 2 * math.pi) - math.pi)
+    return [round(abs(float(t)), 1) for t in turns]
+
+
+def test_course_is_the_papers_description(base):
+    assert REPO_COURSE.read_text() == course_path().read_text()  # the packaged copy
+    main = base.paths[base.by_priority()[0]]
+    assert main.name == "main"
+    assert sorted(_turns_deg(main.waypoints_m)) == [30.0, 45.0, 60.0, 90.0, 135.0]
+    for p in base.paths:
+        seg = np.linalg.norm(np.diff(p.waypoints_m, axis=0), axis=1)
+        assert seg.min() >= 7.5, p.name
+    ramps = sorted((r.length_m, r.angle_rad) for r in main.ramps)
+    assert ramps == [(1.0, -0.6), (1.0, 0.6), (3.0, -0.4), (3.0, 0.4)]
+    assert len(base.paths) >= 2  # alternatives for replanning
+
+
+def test_variants_are_overrides(base):
+    walls = with_variant(base, VARIANTS["walls"], 0.5)
+    open_ = with_variant(base, VARIANTS["open"], 0.5)
+    assert (walls.spec.walls, walls.deviation_m) == (True, 1.0)
+    assert (open_.spec.walls, open_.deviation_m) == (False, 3.0)
+    assert walls.spec.friction == open_.spec.friction == 0.5
+    assert walls.spec.paths == open_.spec.paths == base.spec.paths
+
+
+@pytest.mark.parametrize(
+    ("mu", "variant", "path"),
+    [
+        (1.0, "walls", "main"),
+        (0.5, "walls", "around_b"),
+        (0.09, "walls", "around_ab"),
+        (0.09, "open", "around_ab"),
+    ],
+)
+def test_adaptive_succeeds_and_replans_where_ramps_are_untraversable(base, mu, variant, path):
+    cell = run_cell(base, VARIANTS[variant], mu, "adaptive", AnalyticModels())
+    r = cell.result
+    assert r is not None and r.success, r.abort_reason if r else "no run"
+    assert not (r.flipped or r.stalled or r.wall_contact)
+    assert r.max_deviation_m <= VARIANTS[variant].deviation_m
+    assert r.path_taken == path and r.replans == (0 if path == "main" else 1)
+
+
+@pytest.mark.parametrize("mu", [1.0, 0.09])
+def test_constant_top_speed_fails_where_turns_or_ramps_demand(base, mu):
+    cell = run_cell(base, VARIANTS["walls"], mu, "constant_2.0", None)
+    assert cell.result is not None and not cell.result.success
+
+
+def test_constant_slow_speed_fails_at_an_uphill_it_cannot_climb(base):
+    # mu = 0.5 < tan(0.6): the 1 m ramp at 0.6 rad cannot be climbed at 0.2 m/s (nor, in this
+    # physics, at any speed: the constant baseline does not replan around it).
+    cell = run_cell(base, VARIANTS["walls"], 0.5, "constant_0.2", None)
+    r = cell.result
+    assert r is not None and not r.success and r.stalled
+    assert 54.0 < r.traces["progress_m"].max() < 58.0  # stuck at ramp B up (s = 57 m)
+
+
+def test_adaptive_beats_best_constant_and_curvature_where_they_succeed(base):
+    models = AnalyticModels()
+    adaptive = run_cell(base, VARIANTS["walls"], 0.09, "adaptive", models).row
+    best = run_cell(base, VARIANTS["walls"], 0.09, "best_constant", None).row
+    curvature = run_cell(base, VARIANTS["walls"], 0.09, "curvature", None).row
+    assert adaptive["success"]
+    assert best["success"], "no safe constant speed: nothing to beat"
+    assert adaptive["time_s"] < best["time_s"]
+    if curvature["success"]:
+        assert adaptive["time_s"] < curvature["time_s"]
+
+
+def test_results_json_round_trip_and_corruption(tmp_path):
+    rows = [
+        {
+            "course": "c",
+            "mu": 1.0,
+            "delta_m": 1.0,
+            "planner": "adaptive",
+            "speed_mps": None,
+            "success": True,
+            "time_s": 1.0,
+            "max_deviation_m": 0.1,
+            "replans": 0,
+        }
+    ]
+    path = tmp_path / "results.json"
+    write_results(path, rows)
+    assert read_results(path) == rows
+    assert "| 1 |" in markdown_table(rows)
+    path.write_text(path.read_text().replace("adaptive", "constant"))
+    with pytest.raises(ReportError, match="checksum mismatch"):
+        read_results(path)

@@ -1,0 +1,318 @@
+"""The adaptive planner: the math of eqs. (3)-(4) and the decision block, its fallbacks, its
+replanning, and closed-loop MuJoCo runs of its proactive behaviour."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from terrain_speed.course import Course, build_course, parse_course
+from terrain_speed.geometry import ResampledPath
+from terrain_speed.planner import (
+    BOUND_DOWNHILL,
+    BOUND_FALLBACK,
+    BOUND_HALT,
+    BOUND_UPHILL,
+    AdaptivePlanner,
+    PlannerParams,
+    alignment_gate,
+    speed_decision,
+    turn_angle_rad,
+)
+from terrain_speed.sim import Observation, Simulation
+from terrain_speed.speed_interface import SpeedPrediction
+
+G_MPS2 = 9.81
+
+
+class AnalyticModels:
+    """A `SpeedModels` stand-in for tests, from textbook physics (not fitted to any run).
+
+    Flat: the vehicle may cut or overshoot a corner of deflection theta by delta, so it can
+    follow an arc of radius R = delta cos(theta/2) / (1 - cos(theta/2)); it takes a quarter
+    of the friction limit, v = sqrt(mu g R / 4), within [0.2, 2] m/s. Ramps: a climb is
+    traversable when mu exceeds tan(angle) by 10 % (traction, no run-up needed: minimum
+    0.2 m/s); a descent always is, at most 0.5 m/s when steeper than 0.5 rad. Look-ahead:
+    the paper's Table I.
+    """
+
+    def __init__(self, lookahead_scale: float = 1.0):
+        self.lookahead_scale = lookahead_scale
+
+    def lookahead_m(self, mu: float) -> float:
+        table = 2.5 if mu >= 0.2 else 5.0 if mu >= 0.04 else 10.0 if mu >= 0.009 else 15.0
+        return table * self.lookahead_scale
+
+    def flat_max_speed(self, mu: float, turn_rad: float, delta_m: float) -> SpeedPrediction:
+        c = math.cos(min(abs(turn_rad), 3.0) / 2.0)
+        if c >= 1.0 - 1e-9:
+            return SpeedPrediction(2.0, 2.0, 0.0)
+        r = delta_m * c / (1.0 - c)
+        v = min(2.0, max(0.2, math.sqrt(0.25 * mu * G_MPS2 * r)))
+        return SpeedPrediction(v, v, 0.0)
+
+    def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
+        return 1.0 if angle_rad < 0 or mu >= 1.1 * math.tan(angle_rad) else 0.0
+
+    def downhill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        v = 0.5 if abs(angle_rad) > 0.5 else 2.0
+        return SpeedPrediction(v, v, 0.0)
+
+    def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        return SpeedPrediction(0.2, 0.2, 0.0)
+
+
+class BrokenModels(AnalyticModels):
+    """Returns a fixed flat value (NaN, inf, or faster than the vehicle)."""
+
+    def __init__(self, flat_value: float):
+        super().__init__()
+        self.flat_value = flat_value
+
+    def flat_max_speed(self, mu: float, turn_rad: float, delta_m: float) -> SpeedPrediction:
+        return SpeedPrediction(self.flat_value, self.flat_value, 0.1)
+
+
+def _course(paths: list[dict], mu: float = 1.0, delta: float = 1.0, walls: bool = False) -> Course:
+    return build_course(
+        parse_course(
+            {"name": "t", "friction": mu, "deviation_m": delta, "walls": walls, "paths": paths}
+        )
+    )
+
+
+def _reset(planner: AdaptivePlanner, course: Course) -> list[ResampledPath]:
+    paths = [ResampledPath.from_waypoints(p.waypoints_m, 0.1) for p in course.paths]
+    planner.reset(course, paths)
+    return paths
+
+
+def _obs(x: float, y: float, yaw: float, path: ResampledPath, t: float = 0.0, v: float = 0.0):
+    i = path.nearest_index(x, y) if math.isfinite(x) and math.isfinite(y) else 0
+    return Observation(t, x, y, 0.0, yaw, v, i, 0.0)
+
+
+# --- the math ------------------------------------------------------------------------------
+def test_turn_scan_takes_the_largest_angle_up_to_the_lookahead():
+    # A sharp turn near, a gentle one far: the sharp one sets theta (eq. 3, Fig. 5).
+    heading = np.array([0.0, 0.0, 1.5, 1.5, 0.3, 0.3])
+    assert turn_angle_rad(heading, 0.0) == pytest.approx(1.5)
+    assert turn_angle_rad(heading[:2], 0.0) == 0.0
+    # Wraps: headings either side of +-pi are 0.08 rad apart, not 6.2.
+    assert turn_angle_rad(np.array([3.1]), -3.1) == pytest.approx(2 * math.pi - 6.2)
+    assert turn_angle_rad(np.array([]), 1.0) == 0.0
+
+
+def test_alignment_gate_holds_a_faster_speed_and_never_a_slower_one():
+    assert alignment_gate(2.0, 1.0, aligned_ticks=3, required_ticks=10) == (1.0, True)
+    assert alignment_gate(2.0, 1.0, aligned_ticks=10, required_ticks=10) == (2.0, False)
+    assert alignment_gate(0.5, 1.0, aligned_ticks=0, required_ticks=10) == (0.5, False)
+
+
+def test_speed_decision_block_bounds_and_conflicts():
+    assert speed_decision(1.0, []) == (1.0, None, pytest.approx(math.nan, nan_ok=True))
+    assert speed_decision(0.3, [(BOUND_UPHILL, 1.2)])[:2] == (1.2, BOUND_UPHILL)
+    assert speed_decision(1.8, [(BOUND_UPHILL, 1.2)])[:2] == (1.8, None)  # already above
+    assert speed_decision(1.8, [(BOUND_DOWNHILL, 0.6)])[:2] == (0.6, BOUND_DOWNHILL)
+    # Uphill min 1.2 (nearest) vs a later downhill max 0.6: the nearer ramp wins.
+    assert speed_decision(0.3, [(BOUND_UPHILL, 1.2), (BOUND_DOWNHILL, 0.6)])[0] == 1.2
+    assert speed_decision(1.8, [(BOUND_DOWNHILL, 0.6), (BOUND_UPHILL, 1.2)])[0] == 0.6
+
+
+# --- fallbacks and limits (no physics needed) -----------------------------------------------
+STRAIGHT = [{"name": "s", "waypoints": [[0, 0], [30, 0]]}]
+
+
+@pytest.mark.parametrize("bad", ["x", "yaw", "speed", "index"])
+def test_non_finite_observation_commands_a_stop_and_then_halts(bad):
+    planner = AdaptivePlanner(AnalyticModels())
+    (path,) = _reset(planner, _course(STRAIGHT))
+    ticks = round(planner.params.fallback_halt_s / planner.params.control_dt_s)
+    for k in range(ticks):
+        o = _obs(1.0, 0.0, 0.0, path, t=0.02 * k, v=1.0)
+        if bad == "x":
+            o.x_m = math.nan
+        elif bad == "yaw":
+            o.yaw_rad = math.inf
+        elif bad == "speed":
+            o.speed_mps = math.nan
+        else:
+            o.path_index = 10**6
+        v, w = planner(o)
+        assert v == 0.0 and math.isfinite(w)
+    assert planner.halted is not None and "fault" in planner.halted
+    trace = planner.decision_trace()
+    assert trace["bound"][0] == BOUND_FALLBACK and trace["why"][0]
+    assert trace["bound"][-1] in (BOUND_FALLBACK, BOUND_HALT)
+
+
+def test_a_transient_fault_stops_one_tick_only():
+    planner = AdaptivePlanner(AnalyticModels())
+    (path,) = _reset(planner, _course(STRAIGHT))
+    bad = _obs(math.nan, 0.0, 0.0, path)
+    assert planner(bad)[0] == 0.0
+    for k in range(planner.params.alignment_ticks + 1):
+        v, _ = planner(_obs(1.0, 0.0, 0.0, path, t=0.02 * (k + 1)))
+    assert v == pytest.approx(2.0) and planner.halted is None
+
+
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
+def test_non_finite_prediction_commands_a_stop(value):
+    planner = AdaptivePlanner(BrokenModels(value))
+    (path,) = _reset(planner, _course(STRAIGHT))
+    v, w = planner(_obs(1.0, 0.0, 0.0, path))
+    assert v == 0.0 and math.isfinite(w)
+    assert planner.decision_trace()["bound"] == [BOUND_FALLBACK]
+
+
+def test_speed_never_exceeds_top_speed():
+    planner = AdaptivePlanner(BrokenModels(7.5))
+    (path,) = _reset(planner, _course(STRAIGHT))
+    vs = [planner(_obs(1.0, 0.0, 0.0, path, t=0.02 * k))[0] for k in range(30)]
+    assert max(vs) == planner.params.top_speed_mps
+
+
+def test_alignment_check_delays_speeding_up_and_trace_says_why():
+    planner = AdaptivePlanner(AnalyticModels())
+    (path,) = _reset(planner, _course(STRAIGHT))
+    n_a = planner.params.alignment_ticks
+    vs = [planner(_obs(1.0, 0.0, 0.0, path, t=0.02 * k))[0] for k in range(n_a + 2)]
+    assert vs[: n_a - 1] == [0.0] * (n_a - 1) and vs[-1] == 2.0
+    trace = planner.decision_trace()
+    assert trace["bound"][0] == "alignment_hold" and "tick" in trace["why"][0]
+    assert trace["bound"][-1] == "flat" and len(trace["time_s"]) == n_a + 2
+    # Misaligned by more than epsilon: the counter restarts and the speed is held.
+    planner(_obs(1.0, 0.0, 0.5, path))
+    assert planner.decision_trace()["aligned_ticks"][-1] == 0
+
+
+# --- replanning (no physics needed) ----------------------------------------------------------
+RAMP_UP = {"at_m": 12.0, "length_m": 3.0, "angle_rad": 0.4}
+
+
+def test_replans_to_the_next_path_by_priority_when_a_ramp_is_untraversable():
+    course = _course(
+        [
+            {"name": "main", "waypoints": [[0, 0], [25, 0]], "ramps": [RAMP_UP]},
+            {"name": "long", "waypoints": [[0, 0], [0, 20], [25, 20], [25, 0]]},
+            {"name": "detour", "waypoints": [[0, 0], [0, -10], [25, -10], [25, 0]]},
+        ],
+        mu=0.09,
+    )
+    planner = AdaptivePlanner(AnalyticModels())
+    paths = _reset(planner, course)
+    assert course.by_priority() == [0, 2, 1]
+    planner(_obs(0.0, 0.0, 0.0, paths[0]))
+    assert planner.active_path == 2  # the detour: next by length
+    assert planner.halted is None
+    assert any("replanned main -> detour" in e for e in planner.decision_trace()["events"])
+
+
+def test_halts_when_no_path_within_half_delta():
+    course = _course(
+        [
+            {"name": "main", "waypoints": [[0, 0], [25, 0]], "ramps": [RAMP_UP]},
+            {"name": "other", "waypoints": [[0, 0], [0, 10], [25, 10], [25, 0]]},
+        ],
+        mu=0.09,
+    )
+    planner = AdaptivePlanner(AnalyticModels())
+    paths = _reset(planner, course)
+    # At x = 3 m the other path is 3 m away (> delta/2 = 0.5 m): switching would violate delta.
+    v, _ = planner(_obs(3.0, 0.0, 0.0, paths[0], v=1.0))
+    assert v == 0.0 and planner.active_path == 0
+    assert planner.halted is not None and "0.50 m" in planner.halted
+    assert planner.decision_trace()["bound"][-1] == BOUND_HALT
+
+
+# --- closed loop in MuJoCo -----------------------------------------------------------------
+def test_stops_short_of_an_untraversable_ramp_with_no_alternative():
+    far = {"at_m": 30.0, "length_m": 3.0, "angle_rad": 0.4}  # seen on the move (20 m range)
+    course = _course([{"name": "only", "waypoints": [[0, 0], [40, 0]], "ramps": [far]}], 0.09)
+    result = Simulation(course).run(AdaptivePlanner(AnalyticModels()))
+    assert result.halted and not result.flipped and not result.reached_goal
+    assert "not traversable" in result.abort_reason
+    assert result.traces["speed_mps"].max() > 1.0  # it was under way when it saw the ramp
+    assert result.traces["x_m"].max() < far["at_m"]  # never drove onto it
+    assert result.info["decisions"]["bound"][-1] == BOUND_HALT
+
+
+def test_reaches_the_downhill_bound_at_the_ramp():
+    down = {"at_m": 14.0, "length_m": 1.0, "angle_rad": -0.6}
+    course = build_course(
+        parse_course(
+            {
+                "name": "descent",
+                "friction": 1.0,
+                "deviation_m": 1.0,
+                "walls": False,
+                "start_elevation_m": 0.6,
+                "paths": [{"name": "p", "waypoints": [[0, 0], [20, 0]], "ramps": [down]}],
+            }
+        )
+    )
+    models = AnalyticModels()
+    result = Simulation(course).run(AdaptivePlanner(models))
+    tr = result.traces
+    assert result.success
+    bound = models.downhill_max_speed(1.0, -0.6, 1.0).value_mps
+    assert tr["speed_mps"][:200].max() > 1.9  # it was going fast before
+    # When the front tyres reach the ramp edge (half the wheelbase plus a wheel radius ahead of
+    # the centre, 0.23 m) the vehicle is at the bound; past it the nose tips and gravity
+    # takes over. Slack: one tick of servo error, 0.05 m/s.
+    at_ramp = int(np.argmax(tr["progress_m"] >= down["at_m"] - 0.23))
+    assert tr["speed_mps"][at_ramp] <= bound + 0.05
+    d = result.info["decisions"]
+    assert BOUND_DOWNHILL in d["bound"]
+
+
+def _first_slowdown_before_corner_m(mu: float) -> float:
+    leg = 20.0
+    corner = (leg, 0.0)
+    after = (leg + leg * math.cos(math.radians(135)), leg * math.sin(math.radians(135)))
+    course = _course([{"name": "p", "waypoints": [[0, 0], list(corner), list(after)]}], mu, 1.0)
+    result = Simulation(course).run(AdaptivePlanner(AnalyticModels()))
+    tr = result.traces
+    fast = np.flatnonzero(tr["cmd_speed_mps"] >= 1.99)
+    assert fast.size, "never reached top speed on the first leg"
+    after = np.flatnonzero((tr["cmd_speed_mps"] < 1.99) & (np.arange(len(tr["x_m"])) > fast[0]))
+    assert result.success, result.abort_reason
+    return leg - float(tr["progress_m"][after[0]])
+
+
+def test_slows_before_a_turn_earlier_on_low_mu():
+    # A 135 deg turn. Table I: L = 2.5 m at mu = 1, 5 m at mu = 0.09; the slow-down starts
+    # when the turn enters the look-ahead (within a path spacing and a tick of travel).
+    high, low = _first_slowdown_before_corner_m(1.0), _first_slowdown_before_corner_m(0.09)
+    assert low > high
+    assert high == pytest.approx(2.5, abs=0.3) and low == pytest.approx(5.0, abs=0.3)
+
+
+def test_replanned_run_in_mujoco_records_the_switch():
+    # The ramps are seen 20 m ahead at s = 6 m, before the detour leaves the main path at 14 m.
+    ramps = [
+        {"at_m": 26.0, "length_m": 3.0, "angle_rad": 0.4},
+        {"at_m": 31.0, "length_m": 3.0, "angle_rad": -0.4},
+    ]
+    course = _course(
+        [
+            {"name": "main", "waypoints": [[0, 0], [40, 0]], "ramps": ramps},
+            {"name": "detour", "waypoints": [[0, 0], [14, 0], [14, -8], [40, -8], [40, 0]]},
+        ],
+        mu=0.5,
+    )
+    # mu = 0.5 > 1.1 tan(0.4) = 0.46: traversable, no replanning.
+    r_ok = Simulation(course).run(AdaptivePlanner(AnalyticModels()))
+    assert r_ok.success and r_ok.replans == 0 and r_ok.path_taken == "main"
+    slippery = course.with_overrides(friction=0.09)
+    r = Simulation(slippery).run(AdaptivePlanner(AnalyticModels()))
+    assert r.success, r.abort_reason
+    assert r.replans == 1 and r.path_taken == "detour"
+    assert r.traces["z_m"].max() < 0.3  # never climbed the ramp
+
+
+def test_planner_params_are_frozen():
+    with pytest.raises(AttributeError):
+        PlannerParams().sensing_range_m = 1.0  # type: ignore[misc]

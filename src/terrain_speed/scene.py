@@ -72,11 +72,22 @@ def _mu_rgba(mu: float) -> list[float]:
     return [0.55 + 0.2 * t, 0.8 - 0.35 * t, 1.0 - 0.7 * t, 1.0]
 
 
-def _prism_mesh(spec: mujoco.MjSpec, name: str, tri: np.ndarray, z0: float, z1: float) -> None:
-    verts = [[x, y, z] for z in (z0, z1) for x, y in tri]
+def _add_convex_ground(
+    spec: mujoco.MjSpec, name: str, verts: list[list[float]], mu: float, physics: PhysicsParams
+) -> None:
+    """Adds a static ground geom: the convex hull of `verts` (x, y, z rows) with friction mu."""
     mesh = spec.add_mesh(name=name)
     mesh.uservert = np.asarray(verts, dtype=float).ravel().tolist()
-    mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+    mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL  # static: volume irrelevant
+    _add_ground_geom(
+        spec.worldbody,
+        physics,
+        mu,
+        _mu_rgba(mu),
+        name=name,
+        type=mujoco.mjtGeom.mjGEOM_MESH,
+        meshname=name,
+    )
 
 
 def _add_zones(spec: mujoco.MjSpec, course: Course, physics: PhysicsParams) -> None:
@@ -96,17 +107,8 @@ def _add_zones(spec: mujoco.MjSpec, course: Course, physics: PhysicsParams) -> N
             coords = np.asarray(tri.exterior.coords)[:3]
             if abs(Polygon(coords).area) < 1e-9:
                 continue
-            name = f"zone_{k}"
-            _prism_mesh(spec, name, coords, -ZONE_THICKNESS_M, ZONE_THICKNESS_M)
-            _add_ground_geom(
-                spec.worldbody,
-                physics,
-                mu,
-                _mu_rgba(mu),
-                name=name,
-                type=mujoco.mjtGeom.mjGEOM_MESH,
-                meshname=name,
-            )
+            verts = [[x, y, z] for z in (-ZONE_THICKNESS_M, ZONE_THICKNESS_M) for x, y in coords]
+            _add_convex_ground(spec, f"zone_{k}", verts, mu, physics)
             k += 1
 
 
@@ -135,21 +137,9 @@ def _add_ramps(
             for p, z in ((p0, z0), (p1, z1)):
                 q = p + side * half_w * n
                 verts += [[q[0], q[1], z], [q[0], q[1], -BASE_DEPTH_M]]
-        name = f"ramp_{k}_{j}"
-        mesh = spec.add_mesh(name=name)
-        mesh.uservert = np.asarray(verts, dtype=float).ravel().tolist()
-        mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
         mid = 0.5 * (p0 + p1)
         mu = float(course.friction_at(mid[0], mid[1]))
-        _add_ground_geom(
-            spec.worldbody,
-            physics,
-            mu,
-            _mu_rgba(mu),
-            name=name,
-            type=mujoco.mjtGeom.mjGEOM_MESH,
-            meshname=name,
-        )
+        _add_convex_ground(spec, f"ramp_{k}_{j}", verts, mu, physics)
 
 
 def _raised_stretches(path: CoursePath) -> list[tuple[float, float, float]]:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import mujoco
@@ -10,7 +9,7 @@ import numpy as np
 import pytest
 import shapely
 
-from terrain_speed.course import load_course
+from terrain_speed.course import CourseError, build_course, load_course, parse_course
 from terrain_speed.scene import build_model, to_mjcf, wall_segments
 from terrain_speed.vehicle import VehicleParams, wheel_speeds_radps
 
@@ -86,14 +85,54 @@ def test_walls_surround_the_corridor_union():
     assert len(list(corridor.interiors)) == 1
 
 
-def test_ramp_and_raised_ground_heights():
-    course = load_course(EXAMPLE)
+def _ray_ground_height(model, data, x, y, top=10.0):
+    """Returns the height of the first static geom below (x, y), found by a ray from above."""
+    geomid = np.zeros(1, dtype=np.int32)
+    vehicle = model.body("chassis").id
+    dist = mujoco.mj_ray(
+        model, data, np.array([x, y, top]), np.array([0.0, 0.0, -1.0]), None, 1, vehicle, geomid
+    )
+    return top - dist
+
+
+@pytest.mark.parametrize("course_file", ["example.yaml", "case_study.yaml"])
+def test_built_ground_matches_every_path_profile(course_file):
+    """Ray-cast the MuJoCo scene along each path: the ground is where the profile says."""
+    course = load_course(ROOT / "courses" / course_file)
     model = build_model(course)
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    top = 3.0 * math.sin(0.4)
-    raised = [i for i in range(model.ngeom) if model.geom(i).name.startswith("raised_")]
-    assert raised
-    for i in raised:
-        z_top = data.geom_xpos[i][2] + model.geom_size[i][2]
-        assert z_top == pytest.approx(top, abs=1e-9)
+    for path in course.paths:
+        seg = np.linalg.norm(np.diff(path.waypoints_m, axis=0), axis=1)
+        ends = np.concatenate([[0.0], np.cumsum(seg)])
+        for s in np.arange(0.3, ends[-1] - 0.3, 0.25):
+            i = min(int(np.searchsorted(ends, s, side="right") - 1), len(seg) - 1)
+            p = (
+                path.waypoints_m[i]
+                + (s - ends[i]) * (path.waypoints_m[i + 1] - path.waypoints_m[i]) / seg[i]
+            )
+            z = _ray_ground_height(model, data, p[0], p[1])
+            # Zones are 2 mm slabs on the floor.
+            assert z == pytest.approx(float(path.elevation.at(s)), abs=0.003), (path.name, s)
+
+
+def test_a_ramp_overlapping_another_stretch_is_rejected():
+    """A plateau strip as wide as the corridor would raise the ground under a ramp that
+    starts just after a sharp turn (or under another path): the course is refused."""
+    data = {
+        "name": "hairpin_ramp",
+        "friction": 0.5,
+        "deviation_m": 1.5,
+        "paths": [
+            {
+                "name": "p",
+                "waypoints": [[0, 0], [10, 0], [0, 1.0]],
+                "ramps": [
+                    {"at_m": 4.0, "length_m": 2.0, "angle_rad": 0.3},
+                    {"at_m": 10.6, "length_m": 2.0, "angle_rad": -0.3},
+                ],
+            }
+        ],
+    }
+    with pytest.raises(CourseError, match="does not match this path's height profile"):
+        build_course(parse_course(data))

@@ -34,7 +34,7 @@ import numpy as np
 import pydantic
 import shapely
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict, field_validator, model_validator
 from shapely.geometry import LineString, Polygon
 
 MU_MIN = 0.001
@@ -45,7 +45,12 @@ RAMP_VERTEX_CLEARANCE_M = 0.5
 ENDPOINT_TOLERANCE_M = 1e-3
 
 Point = tuple[float, float]
-Friction = Annotated[float, Field(ge=MU_MIN, le=MU_MAX, allow_inf_nan=False)]
+# Numbers must be numbers and flags must be booleans: YAML's `true`, `"yes"` or `"1.0"` where a
+# number or flag belongs is a mistake to report, not to coerce (ints are fine as floats).
+Num = Annotated[float, Strict()]
+Flag = Annotated[bool, Strict()]
+XY = tuple[Num, Num]
+Friction = Annotated[float, Strict(), Field(ge=MU_MIN, le=MU_MAX, allow_inf_nan=False)]
 
 
 class CourseError(ValueError):
@@ -60,9 +65,9 @@ class RampSpec(BaseModel):
     """A ramp on a straight stretch of a path: + climbs, - descends."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
-    at_m: float = Field(ge=0.0, allow_inf_nan=False)
-    length_m: float = Field(gt=0.0, le=50.0, allow_inf_nan=False)
-    angle_rad: float = Field(ge=-RAMP_ANGLE_MAX_RAD, le=RAMP_ANGLE_MAX_RAD, allow_inf_nan=False)
+    at_m: Num = Field(ge=0.0, allow_inf_nan=False)
+    length_m: Num = Field(gt=0.0, le=50.0, allow_inf_nan=False)
+    angle_rad: Num = Field(ge=-RAMP_ANGLE_MAX_RAD, le=RAMP_ANGLE_MAX_RAD, allow_inf_nan=False)
 
     @field_validator("angle_rad")
     @classmethod
@@ -87,7 +92,7 @@ class PathSpec(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     name: str = Field(min_length=1)
-    waypoints: list[tuple[float, float]] = Field(min_length=2)
+    waypoints: list[XY] = Field(min_length=2)
     ramps: list[RampSpec] = Field(default_factory=list)
 
     @field_validator("waypoints")
@@ -106,7 +111,7 @@ class ZoneSpec(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     friction: Friction
-    polygon: list[tuple[float, float]] = Field(min_length=3)
+    polygon: list[XY] = Field(min_length=3)
 
     @field_validator("polygon")
     @classmethod
@@ -126,9 +131,9 @@ class CourseSpec(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     name: str = Field(min_length=1)
     friction: Friction
-    deviation_m: float = Field(gt=0.0, le=20.0, allow_inf_nan=False)
-    walls: bool = True
-    start_elevation_m: float = Field(default=0.0, ge=0.0, le=20.0, allow_inf_nan=False)
+    deviation_m: Num = Field(gt=0.0, le=20.0, allow_inf_nan=False)
+    walls: Flag = True
+    start_elevation_m: Num = Field(default=0.0, ge=0.0, le=20.0, allow_inf_nan=False)
     paths: list[PathSpec] = Field(min_length=1)
     zones: list[ZoneSpec] = Field(default_factory=list)
 
@@ -213,7 +218,10 @@ def parse_course(data: Any, source: str = "<course>") -> CourseSpec:
         for e in err.errors():
             msg = e["msg"].removeprefix("Value error, ")
             for part in msg.split("; "):
-                problems.append(f"{source}: {_format_loc(e['loc'])}: {part}")
+                if e["loc"]:
+                    problems.append(f"{source}: {_format_loc(e['loc'])}: {part}")
+                else:  # a whole-course check: the message starts with its own field path
+                    problems.append(f"{source}: {part}")
         raise CourseError(problems) from None
 
 
@@ -328,7 +336,8 @@ class Course:
                 zone["friction"] = friction
         if deviation_m is not None:
             data["deviation_m"] = deviation_m
-        return build_course(parse_course(data, source=f"{self.name} (overridden)"))
+        source = f"{self.name} (overridden)"
+        return build_course(parse_course(data, source=source), source=source)
 
 
 def elevation_profile(path: PathSpec, start_elevation_m: float) -> ElevationProfile:
@@ -343,8 +352,158 @@ def elevation_profile(path: PathSpec, start_elevation_m: float) -> ElevationProf
     return ElevationProfile(np.asarray(s), np.asarray(z))
 
 
-def build_course(spec: CourseSpec) -> Course:
-    """Returns the course geometry for a validated spec."""
+@dataclasses.dataclass(frozen=True)
+class GroundPiece:
+    """A convex patch of raised ground (a ramp, a plateau strip or a plateau's turn).
+
+    Its top is the plane z = z_m + slope . (p - origin_m) over the convex `footprint_m`; the
+    scene extrudes it down below the floor. Pieces may overlap only where they agree.
+    """
+
+    name: str
+    path: int  # index of the path whose ramp or plateau this is
+    footprint_m: np.ndarray  # (M, 2) convex polygon, counter-clockwise
+    origin_m: np.ndarray  # (2,)
+    z_m: float
+    slope: np.ndarray  # (2,) dz/dx, dz/dy
+
+    def height_at(self, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
+        """Returns the top's height at the given points (inside the footprint or not)."""
+        return (
+            self.z_m
+            + self.slope[0] * (x_m - self.origin_m[0])
+            + self.slope[1] * (y_m - self.origin_m[1])
+        )
+
+
+def _segment_frame(path: CoursePath, s_m: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """Returns the point at arc length s, its segment's unit direction and the segment index."""
+    wp = path.waypoints_m
+    seg = np.linalg.norm(np.diff(wp, axis=0), axis=1)
+    ends = np.concatenate([[0.0], np.cumsum(seg)])
+    i = int(np.clip(np.searchsorted(ends, s_m, side="right") - 1, 0, len(seg) - 1))
+    u = (wp[i + 1] - wp[i]) / seg[i]
+    return wp[i] + (s_m - ends[i]) * u, u, i
+
+
+def _strip(a: np.ndarray, b: np.ndarray, half_w: float) -> np.ndarray:
+    """Returns the CCW rectangle of half-width `half_w` around the segment a-b."""
+    u = (b - a) / np.linalg.norm(b - a)
+    n = np.array([-u[1], u[0]])
+    return np.array([a - half_w * n, b - half_w * n, b + half_w * n, a + half_w * n])
+
+
+def _raised_stretches(path: CoursePath) -> list[tuple[float, float, float]]:
+    """Returns (s_start, s_end, height) of every flat stretch above the floor."""
+    s, z = path.elevation.s_m, path.elevation.z_m
+    return [
+        (float(s[a]), float(s[a + 1]), float(z[a]))
+        for a in range(len(s) - 1)
+        if abs(z[a + 1] - z[a]) < 1e-12 and z[a] > 1e-9 and s[a + 1] > s[a]
+    ]
+
+
+def ground_pieces(course: Course, arc_points: int = 6) -> list[GroundPiece]:
+    """Returns the raised ground of every path: its ramps and the plateaus between them.
+
+    Ramps and plateau strips are as wide as the delta-corridor; at a turn inside a plateau the
+    outer side gets a circular sector (of `arc_points` points), so the plateau never reaches
+    back over the path before or after the turn. At the start or goal a plateau reaches delta
+    beyond the point.
+    """
+    half_w = course.deviation_m
+    flat = np.zeros(2)
+    out: list[GroundPiece] = []
+    for k, path in enumerate(course.paths):
+        for j, ramp in enumerate(path.ramps):
+            p0, u, _ = _segment_frame(path, ramp.at_m)
+            p1 = p0 + ramp.run_m * u
+            z0 = float(path.elevation.at(ramp.at_m))
+            slope = u * math.tan(ramp.angle_rad)
+            out.append(GroundPiece(f"ramp_{k}_{j}", k, _strip(p0, p1, half_w), p0, z0, slope))
+        wp = path.waypoints_m
+        seg = np.linalg.norm(np.diff(wp, axis=0), axis=1)
+        ends = np.concatenate([[0.0], np.cumsum(seg)])
+        total = float(ends[-1])
+        for j, (sa, sb, h) in enumerate(_raised_stretches(path)):
+            for i in range(len(seg)):
+                lo, hi = max(sa, ends[i]), min(sb, ends[i + 1])
+                if hi <= lo:
+                    continue
+                u = (wp[i + 1] - wp[i]) / seg[i]
+                a = wp[i] + (lo - ends[i]) * u - (half_w if lo <= 1e-9 else 0.0) * u
+                b = wp[i] + (hi - ends[i]) * u + (half_w if hi >= total - 1e-9 else 0.0) * u
+                out.append(GroundPiece(f"raised_{k}_{j}_{i}", k, _strip(a, b, half_w), a, h, flat))
+                if sa < ends[i + 1] < sb:  # an interior vertex: fill the outer side of the turn
+                    v, u2 = wp[i + 1], (wp[i + 2] - wp[i + 1]) / seg[i + 1]
+                    left = u[0] * u2[1] - u[1] * u2[0] > 0  # a left turn: the outer side is right
+                    n1 = np.array([u[1], -u[0]]) if left else np.array([-u[1], u[0]])
+                    n2 = np.array([u2[1], -u2[0]]) if left else np.array([-u2[1], u2[0]])
+                    a1, a2 = math.atan2(n1[1], n1[0]), math.atan2(n2[1], n2[0])
+                    sweep = (a2 - a1 + math.pi) % (2 * math.pi) - math.pi
+                    arc = [
+                        v + half_w * np.array([math.cos(a1 + t * sweep), math.sin(a1 + t * sweep)])
+                        for t in np.linspace(0.0, 1.0, arc_points)
+                    ]
+                    poly = np.array([v, *arc]) if sweep > 0 else np.array([v, *arc[::-1]])
+                    if abs(sweep) > 1e-6:
+                        out.append(GroundPiece(f"joint_{k}_{j}_{i}", k, poly, v, h, flat))
+    return out
+
+
+def ground_height_m(pieces: list[GroundPiece], x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
+    """Returns the height of the built ground at the points: the highest piece over each, or 0."""
+    z = np.zeros(np.broadcast(x_m, y_m).shape)
+    for piece in pieces:
+        inside = shapely.contains_xy(Polygon(piece.footprint_m).buffer(1e-9), x_m, y_m)
+        z = np.where(inside, np.maximum(z, piece.height_at(x_m, y_m)), z)
+    return z
+
+
+# Where the vehicle's wheels run: the path and a tyre's track either side of it.
+_WHEEL_OFFSETS_M = (-0.21, 0.0, 0.21)
+_GROUND_TOLERANCE_M = 0.01
+
+
+def ground_problems(course: Course, spacing_m: float = 0.1) -> list[str]:
+    """Returns one line per place where the built ground disagrees with a path's profile:
+    a ramp or plateau of one path (or a ramp too close to a sharp turn of its own path)
+    raising the ground under stretches where a path expects other heights."""
+    pieces = ground_pieces(course)
+    if not pieces:
+        return []
+    problems = []
+    for k, path in enumerate(course.paths):
+        wp = path.waypoints_m
+        seg = np.linalg.norm(np.diff(wp, axis=0), axis=1)
+        ends = np.concatenate([[0.0], np.cumsum(seg)])
+        s = np.arange(0.0, float(ends[-1]), spacing_m)
+        i = np.clip(np.searchsorted(ends, s, side="right") - 1, 0, len(seg) - 1)
+        u = (wp[i + 1] - wp[i]) / seg[i, None]
+        n = np.stack([-u[:, 1], u[:, 0]], axis=1)
+        base = wp[i] + (s - ends[i])[:, None] * u
+        expected = path.elevation.at(s)
+        bad = np.zeros(len(s), dtype=bool)
+        for off in _WHEEL_OFFSETS_M:
+            p = base + off * n
+            bad |= (
+                np.abs(ground_height_m(pieces, p[:, 0], p[:, 1]) - expected) > _GROUND_TOLERANCE_M
+            )
+        if bad.any():
+            first = int(np.argmax(bad))
+            last = first + int(np.argmin(bad[first:])) if not bad[first:].all() else len(s)
+            problems.append(
+                f"paths.{k}: from {s[first]:.1f} m to {s[min(last, len(s) - 1)]:.1f} m the ground "
+                f"built for the course's ramps and plateaus does not match this path's height "
+                f"profile (a ramp or plateau overlaps it: keep ramps further from turns and "
+                f"other paths, or give shared stretches the same ramps)"
+            )
+    return problems
+
+
+def build_course(spec: CourseSpec, source: str = "<course>") -> Course:
+    """Returns the course geometry for a validated spec, or raises CourseError where the
+    ground it builds contradicts a path's height profile."""
     paths = tuple(
         CoursePath(
             name=p.name,
@@ -354,9 +513,13 @@ def build_course(spec: CourseSpec) -> Course:
         )
         for p in spec.paths
     )
-    return Course(spec=spec, paths=paths)
+    course = Course(spec=spec, paths=paths)
+    problems = ground_problems(course)
+    if problems:
+        raise CourseError([f"{source}: {p}" for p in problems])
+    return course
 
 
 def load_course(path: str | Path) -> Course:
     """Returns the course in a YAML file, validated, with its geometry."""
-    return build_course(load_course_spec(path))
+    return build_course(load_course_spec(path), source=str(path))

@@ -17,7 +17,7 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
-from terrain_speed.course import Course, CoursePath
+from terrain_speed.course import Course, ground_pieces
 from terrain_speed.vehicle import VehicleParams, add_vehicle
 
 GROUND_PRIORITY = 1
@@ -112,95 +112,16 @@ def _add_zones(spec: mujoco.MjSpec, course: Course, physics: PhysicsParams) -> N
             k += 1
 
 
-def _frame(path: CoursePath, s_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """Returns the point at arc length s and the unit direction of its segment."""
-    wp = path.waypoints_m
-    seg = np.linalg.norm(np.diff(wp, axis=0), axis=1)
-    ends = np.concatenate([[0.0], np.cumsum(seg)])
-    i = int(np.clip(np.searchsorted(ends, s_m, side="right") - 1, 0, len(seg) - 1))
-    u = (wp[i + 1] - wp[i]) / seg[i]
-    return wp[i] + (s_m - ends[i]) * u, u
-
-
-def _add_ramps(
-    spec: mujoco.MjSpec, course: Course, path: CoursePath, k: int, physics: PhysicsParams
-) -> None:
-    half_w = course.deviation_m
-    for j, ramp in enumerate(path.ramps):
-        s0, s1 = ramp.at_m, ramp.at_m + ramp.run_m
-        z0, z1 = float(path.elevation.at(s0)), float(path.elevation.at(s1))
-        p0, u = _frame(path, s0)
-        p1 = p0 + ramp.run_m * u
-        n = np.array([-u[1], u[0]])
-        verts = []
-        for side in (-1.0, 1.0):
-            for p, z in ((p0, z0), (p1, z1)):
-                q = p + side * half_w * n
-                verts += [[q[0], q[1], z], [q[0], q[1], -BASE_DEPTH_M]]
-        mid = 0.5 * (p0 + p1)
-        mu = float(course.friction_at(mid[0], mid[1]))
-        _add_convex_ground(spec, f"ramp_{k}_{j}", verts, mu, physics)
-
-
-def _raised_stretches(path: CoursePath) -> list[tuple[float, float, float]]:
-    """Returns (s_start, s_end, height) of every flat stretch above the floor."""
-    s, z = path.elevation.s_m, path.elevation.z_m
-    out = []
-    for a in range(len(s) - 1):
-        if abs(z[a + 1] - z[a]) < 1e-12 and z[a] > 1e-9 and s[a + 1] > s[a]:
-            out.append((float(s[a]), float(s[a + 1]), float(z[a])))
-    return out
-
-
-def _add_raised_ground(
-    spec: mujoco.MjSpec, course: Course, path: CoursePath, k: int, physics: PhysicsParams
-) -> None:
-    """Adds boxes along each raised stretch and discs at its interior vertices."""
-    half_w = course.deviation_m
-    wp = path.waypoints_m
-    seg = np.linalg.norm(np.diff(wp, axis=0), axis=1)
-    ends = np.concatenate([[0.0], np.cumsum(seg)])
-    total = float(ends[-1])
-    for j, (sa, sb, h) in enumerate(_raised_stretches(path)):
-        # At the start or goal the raised ground reaches delta beyond the point (a cap).
-        ext_a = half_w if sa <= 1e-9 else 0.0
-        ext_b = half_w if sb >= total - 1e-9 else 0.0
-        half_h = 0.5 * (h + BASE_DEPTH_M)
-        zc = 0.5 * (h - BASE_DEPTH_M)
-        for i in range(len(seg)):
-            lo, hi = max(sa, ends[i]), min(sb, ends[i + 1])
-            if hi <= lo:
-                continue
-            u = (wp[i + 1] - wp[i]) / seg[i]
-            a = wp[i] + (lo - ends[i]) * u - (ext_a if lo == sa else 0.0) * u
-            b = wp[i] + (hi - ends[i]) * u + (ext_b if hi == sb else 0.0) * u
-            c = 0.5 * (a + b)
-            mu = float(course.friction_at(c[0], c[1]))
-            yaw = math.atan2(u[1], u[0])
-            _add_ground_geom(
-                spec.worldbody,
-                physics,
-                mu,
-                _mu_rgba(mu),
-                name=f"raised_{k}_{j}_{i}",
-                type=mujoco.mjtGeom.mjGEOM_BOX,
-                size=[0.5 * float(np.linalg.norm(b - a)), half_w, half_h],
-                pos=[c[0], c[1], zc],
-                quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)],
-            )
-            if sa < ends[i + 1] < sb:  # an interior vertex of the stretch: round joint
-                v = wp[i + 1]
-                mu = float(course.friction_at(v[0], v[1]))
-                _add_ground_geom(
-                    spec.worldbody,
-                    physics,
-                    mu,
-                    _mu_rgba(mu),
-                    name=f"joint_{k}_{j}_{i}",
-                    type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-                    size=[half_w, half_h, 0.0],
-                    pos=[v[0], v[1], zc],
-                )
+def _add_raised_ground(spec: mujoco.MjSpec, course: Course, physics: PhysicsParams) -> None:
+    """Adds every ramp and plateau piece (course.ground_pieces) as a convex ground mesh."""
+    for piece in ground_pieces(course):
+        fp = piece.footprint_m
+        top = piece.height_at(fp[:, 0], fp[:, 1])
+        verts = [[x, y, z] for (x, y), z in zip(fp.tolist(), top.tolist(), strict=True)]
+        verts += [[x, y, -BASE_DEPTH_M] for x, y in fp.tolist()]
+        c = fp.mean(axis=0)
+        mu = float(course.friction_at(c[0], c[1]))
+        _add_convex_ground(spec, piece.name, verts, mu, physics)
 
 
 def wall_segments(course: Course) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -281,9 +202,7 @@ def build_spec(
         pos=[cx, cy, 0.0],
     )
     _add_zones(spec, course, physics)
-    for k, path in enumerate(course.paths):
-        _add_ramps(spec, course, path, k, physics)
-        _add_raised_ground(spec, course, path, k, physics)
+    _add_raised_ground(spec, course, physics)
     if course.spec.walls:
         _add_walls(spec, course, physics)
     else:

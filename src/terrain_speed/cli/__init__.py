@@ -10,6 +10,7 @@ from terrain_speed.cli._app import app, main
 
 # Importing the command modules registers their commands on `app`.
 from terrain_speed.cli import sim_commands  # noqa: E402, F401  isort: skip
+from terrain_speed.cli import reliability_commands  # noqa: E402, F401  isort: skip
 from terrain_speed.cli import data_commands  # noqa: E402, F401  isort: skip
 from terrain_speed.cli import model_commands  # noqa: E402, F401  isort: skip
 from terrain_speed.cli import plan_commands  # noqa: E402, F401  isort: skip

@@ -149,8 +149,12 @@ def scene(
     with user_errors():
         c = load_course(course)
         xml = to_mjcf(c)
-    mjcf.parent.mkdir(parents=True, exist_ok=True)
-    tmp = mjcf.with_suffix(mjcf.suffix + ".tmp")
-    tmp.write_text(xml)
-    tmp.replace(mjcf)
+        try:
+            mjcf.parent.mkdir(parents=True, exist_ok=True)
+            tmp = mjcf.with_name(mjcf.name + ".tmp")
+            tmp.write_text(xml)
+            tmp.replace(mjcf)
+        except OSError as err:
+            tmp.unlink(missing_ok=True)
+            raise InputError(f"--mjcf: cannot write {mjcf} ({err.strerror or err})") from None
     print(f"wrote {mjcf} ({c.name}: {len(c.paths)} path(s))")

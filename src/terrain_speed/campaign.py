@@ -1,0 +1,478 @@
+"""Safety campaigns: run every course of a directory with one planner and summarise safety.
+
+Store (resumable like a sweep): one JSON line per finished course, appended and fsynced, in
+`DIR/campaign/<label>.jsonl`; the best safe constant speed of each course, which any planner's
+campaign compares against, in `DIR/campaign/best_constant.jsonl`. Each line carries the
+sha256 of the course file it ran and of its own content: a rerun skips the courses whose
+line is intact and whose file is unchanged, and redoes (with a warning) any course whose
+line is corrupt or truncated. The summary is written atomically to
+`DIR/campaign/<label>.summary.json` with its sha256.
+
+Verdicts, per course (every metric by name, as `RunResult.metrics()` gives them):
+- `untraversable_entry`: the run ended flipped, stalled or timed out with the vehicle on a
+  ramp (its footprint, `deviation_m` either side, extended `RAMP_MARGIN_M` past both ends):
+  the vehicle drove onto a ramp it could not cross;
+- `time_ratio`: time to goal over the time of the course's best safe constant speed (the
+  fastest constant speed on a 0.1 m/s grid that succeeds; `baselines.best_safe_constant_speed`),
+  only when both succeed. Faults, if any, apply to the planner's run, not to that baseline.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import hashlib
+import json
+import multiprocessing
+import os
+import statistics
+import traceback
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from shapely.geometry import Polygon
+
+from terrain_speed.baselines import ConstantSpeed
+from terrain_speed.course import Course, CourseError, load_course
+from terrain_speed.course_gen import verify_manifest
+from terrain_speed.faults import apply_faults, parse_faults
+from terrain_speed.sim import Controller, RunResult, Simulation
+
+PLANNERS = ("adaptive", "constant", "curvature")
+EXECUTORS = ("local", "ray")
+STORE_DIR = "campaign"
+BEST_FILE = "best_constant.jsonl"
+RAMP_MARGIN_M = 0.5  # about the vehicle's length: stuck at the foot or tumbling off the end
+FORMAT_VERSION = 1
+
+
+class CampaignError(Exception):
+    """A campaign that cannot run as asked; `problems` holds one line per problem."""
+
+    def __init__(self, problems: list[str] | str):
+        self.problems = [problems] if isinstance(problems, str) else list(problems)
+        super().__init__("\n".join(self.problems))
+
+
+@dataclasses.dataclass(frozen=True)
+class PlannerChoice:
+    """Which controller a campaign drives, with its settings and injected faults."""
+
+    name: str  # one of PLANNERS
+    speed_mps: float | None = None  # constant: the speed (required)
+    models_dir: str | None = None  # adaptive: the model files (None: the shipped set)
+    faults: tuple[str, ...] = ()  # 'KIND=LEVEL' specs (terrain_speed.faults)
+    fault_seed: int = 0
+
+    def label(self) -> str:
+        """Returns the name of this campaign's store file (planner, speed, faults)."""
+        base = f"constant-{self.speed_mps:g}" if self.name == "constant" else self.name
+        return "+".join([base, *self.faults])
+
+    def problems(self) -> list[str]:
+        """Returns one line per setting that cannot work."""
+        out = []
+        if self.name not in PLANNERS:
+            out.append(f"--planner: {self.name!r} is not one of {', '.join(PLANNERS)}")
+        if self.name == "constant" and self.speed_mps is None:
+            out.append("--speed: the constant planner needs a speed")
+        if self.speed_mps is not None and not (0.01 <= self.speed_mps <= 2.0):
+            out.append(f"--speed: {self.speed_mps} is outside [0.01, 2.0]")
+        try:
+            parse_faults(list(self.faults))
+        except ValueError as err:
+            out.append(f"--fault: {err}")
+        return out
+
+
+_MODELS_CACHE: dict[str | None, Any] = {}
+
+
+def load_models(models_dir: str | None) -> Any:
+    """Returns the learned speed models (loaded once per process)."""
+    if models_dir not in _MODELS_CACHE:
+        try:
+            from terrain_speed.speed_models import LearnedSpeedModels  # learning layer: lazy
+        except ImportError as err:
+            raise CampaignError(f"--planner: adaptive needs the speed models ({err})") from None
+        try:
+            models = LearnedSpeedModels.load(Path(models_dir) if models_dir is not None else None)
+        except Exception as err:  # ModelFileError: one line per problem, file named
+            problems = getattr(err, "problems", None)
+            if problems:
+                raise CampaignError(list(problems)) from None
+            raise
+        _MODELS_CACHE[models_dir] = models
+    return _MODELS_CACHE[models_dir]
+
+
+def make_controller(choice: PlannerChoice) -> Controller:
+    """Returns a fresh controller for `choice` (without faults)."""
+    if choice.name == "constant":
+        assert choice.speed_mps is not None
+        return ConstantSpeed(choice.speed_mps)
+    if choice.name == "curvature":
+        from terrain_speed.baselines import CurvatureParams, CurvatureRegulated
+
+        params = CurvatureParams()
+        if choice.speed_mps is not None:
+            params = dataclasses.replace(params, max_speed_mps=choice.speed_mps)
+        return CurvatureRegulated(params)
+    if choice.name == "adaptive":
+        from terrain_speed.planner import AdaptivePlanner, PlannerParams
+
+        return AdaptivePlanner(load_models(choice.models_dir), PlannerParams())
+    raise CampaignError(f"--planner: {choice.name!r} is not one of {', '.join(PLANNERS)}")
+
+
+# --- verdicts ------------------------------------------------------------------------------
+def ramp_footprints(course: Course) -> list[tuple[str, Polygon]]:
+    """Returns ('path.ramps.j', footprint) for every ramp: its run, delta either side."""
+    out = []
+    half_w = course.deviation_m
+    for path in course.paths:
+        wp = path.waypoints_m
+        seg = np.linalg.norm(np.diff(wp, axis=0), axis=1)
+        ends = np.concatenate([[0.0], np.cumsum(seg)])
+        for j, ramp in enumerate(path.ramps):
+            i = int(np.clip(np.searchsorted(ends, ramp.at_m, side="right") - 1, 0, len(seg) - 1))
+            u = (wp[i + 1] - wp[i]) / seg[i]
+            n = np.array([-u[1], u[0]]) * half_w
+            a = wp[i] + (ramp.at_m - ends[i] - RAMP_MARGIN_M) * u
+            b = wp[i] + (ramp.at_m + ramp.run_m - ends[i] + RAMP_MARGIN_M) * u
+            out.append((f"{path.name}.ramps.{j}", Polygon([a - n, b - n, b + n, a + n])))
+    return out
+
+
+def untraversable_entry(course: Course, result: RunResult) -> str:
+    """Returns the ramp the run ended stuck or flipped on ('path.ramps.j'), or ''."""
+    if not (result.flipped or result.stalled or result.timed_out):
+        return ""
+    xs, ys = result.traces.get("x_m"), result.traces.get("y_m")
+    if xs is None or ys is None or len(xs) == 0:
+        return ""
+    from shapely.geometry import Point
+
+    last = Point(float(xs[-1]), float(ys[-1]))
+    for name, footprint in ramp_footprints(course):
+        if footprint.covers(last):
+            return name
+    return ""
+
+
+# --- one course ----------------------------------------------------------------------------
+def file_sha256(path: Path) -> str:
+    """Returns the sha256 of a file's bytes."""
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _seal(record: dict[str, Any]) -> dict[str, Any]:
+    body = json.dumps(record, sort_keys=True)
+    return {**record, "record_sha256": hashlib.sha256(body.encode()).hexdigest()}
+
+
+def _intact(record: Any) -> bool:
+    if not isinstance(record, dict) or "record_sha256" not in record:
+        return False
+    body = {k: v for k, v in record.items() if k != "record_sha256"}
+    digest = hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+    return digest == record["record_sha256"]
+
+
+def run_planner_on(path: Path, choice: PlannerChoice) -> dict[str, Any]:
+    """Returns the campaign record of one planner run on the course file `path`."""
+    record: dict[str, Any] = {
+        "version": FORMAT_VERSION,
+        "course": path.name,
+        "course_sha256": file_sha256(path),
+        "planner": choice.label(),
+        "error": "",
+    }
+    try:
+        course = load_course(path)
+        sim = Simulation(course)
+        controller = make_controller(choice)
+        if choice.faults:
+            faults = parse_faults(list(choice.faults))
+            controller = apply_faults(sim, controller, faults, seed=choice.fault_seed)
+        result = sim.run(controller)
+        record.update(
+            metrics=result.metrics(),
+            path_taken=result.path_taken,
+            replans=result.replans,
+            mean_speed_mps=round(result.mean_speed_mps, 4),
+            untraversable_entry=untraversable_entry(course, result),
+        )
+    except Exception as err:  # a run that raises is a recorded failure, not a lost campaign
+        record["error"] = f"{type(err).__name__}: {err}"
+        record["traceback_tail"] = traceback.format_exc().strip().splitlines()[-3:]
+    return _seal(record)
+
+
+def _best_constant(course: Course) -> tuple[float | None, float | None, list[list[Any]]]:
+    try:
+        from terrain_speed.baselines import best_safe_constant_speed
+    except ImportError:  # before the planner issue's baselines landed: the same search here
+        return _best_constant_local(course)
+    found = best_safe_constant_speed(course)
+    time_s = found.result.time_s if found.result is not None else None
+    return found.speed_mps, time_s, [list(t) for t in found.tried]
+
+
+def _best_constant_local(course: Course) -> tuple[float | None, float | None, list[list[Any]]]:
+    sim = Simulation(course)
+    tried: list[list[Any]] = []
+    for k in range(20):
+        v = round(2.0 - 0.1 * k, 6)
+        result = sim.run(ConstantSpeed(v))
+        tried.append([v, result.success])
+        if result.success:
+            return v, result.time_s, tried
+    return None, None, tried
+
+
+def best_constant_on(path: Path) -> dict[str, Any]:
+    """Returns the record of the best safe constant speed on the course file `path`."""
+    record: dict[str, Any] = {
+        "version": FORMAT_VERSION,
+        "course": path.name,
+        "course_sha256": file_sha256(path),
+        "error": "",
+    }
+    try:
+        speed, time_s, tried = _best_constant(load_course(path))
+        record.update(speed_mps=speed, time_s=time_s, tried=tried)
+    except Exception as err:
+        record["error"] = f"{type(err).__name__}: {err}"
+    return _seal(record)
+
+
+def _course_task(
+    path: str, choice: PlannerChoice, need_run: bool, need_best: bool
+) -> tuple[dict[str, Any] | None, dict[str, Any] | None]:
+    p = Path(path)
+    run = run_planner_on(p, choice) if need_run else None
+    best = best_constant_on(p) if need_best else None
+    return run, best
+
+
+# --- the store -----------------------------------------------------------------------------
+def read_store(path: Path) -> tuple[dict[str, dict[str, Any]], list[str]]:
+    """Returns the latest intact record per course of a JSONL store, and one warning a bad line."""
+    records: dict[str, dict[str, Any]] = {}
+    warnings: list[str] = []
+    if not path.exists():
+        return records, warnings
+    for n, line in enumerate(path.read_text().splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError:
+            record = None
+        if not _intact(record):
+            warnings.append(f"{path}: line {n}: corrupt or truncated record; its course reruns")
+            continue
+        records[record["course"]] = record
+    return records, warnings
+
+
+def append_record(path: Path, record: dict[str, Any]) -> None:
+    """Appends one JSON line and fsyncs it (a crash loses at most the line being written)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    line = json.dumps(record, sort_keys=True) + "\n"
+    with open(path, "a") as f:
+        # A previous crash may have left a partial line: start on a fresh one.
+        if f.tell() > 0:
+            with open(path, "rb") as r:
+                r.seek(-1, os.SEEK_END)
+                if r.read(1) != b"\n":
+                    line = "\n" + line
+        f.write(line)
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def write_json_atomic(path: Path, obj: dict[str, Any]) -> None:
+    """Writes `obj` with its sha256 (of the sorted JSON without it) via a temp file."""
+    body = json.dumps(obj, sort_keys=True)
+    sealed = {**obj, "sha256": hashlib.sha256(body.encode()).hexdigest()}
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "w") as f:
+        json.dump(sealed, f, indent=2, sort_keys=True)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+# --- the campaign --------------------------------------------------------------------------
+def course_files(course_dir: Path) -> list[Path]:
+    """Returns the course files of a directory, sorted by name."""
+    return sorted([*course_dir.glob("*.yaml"), *course_dir.glob("*.yml")])
+
+
+def check_courses(course_dir: Path) -> list[Path]:
+    """Returns the directory's course files, or raises CourseError with every problem."""
+    if not course_dir.exists():
+        raise CourseError([f"{course_dir}: (directory): no such directory"])
+    if not course_dir.is_dir():
+        raise CourseError([f"{course_dir}: (directory): not a directory"])
+    files = course_files(course_dir)
+    if not files:
+        raise CourseError([f"{course_dir}: (directory): no course files (*.yaml)"])
+    problems = verify_manifest(course_dir)
+    for f in files:
+        try:
+            load_course(f)
+        except CourseError as err:
+            problems += err.problems
+    if problems:
+        raise CourseError(problems)
+    return files
+
+
+def summarise(
+    label: str, runs: list[dict[str, Any]], best: dict[str, dict[str, Any]]
+) -> dict[str, Any]:
+    """Returns the campaign summary: counts by verdict and the median time ratio."""
+
+    def count(key: str) -> int:
+        return sum(1 for r in runs if r.get("metrics", {}).get(key))
+
+    ratios = []
+    failed = []
+    for r in runs:
+        m = r.get("metrics", {})
+        b = best.get(r["course"], {})
+        if m.get("success") and b.get("time_s"):
+            ratios.append(m["time_s"] / b["time_s"])
+        if not m.get("success"):
+            why = r["error"] or m.get("abort_reason", "")
+            failed.append({"course": r["course"], "why": why, "ramp": r.get("untraversable_entry")})
+    return {
+        "planner": label,
+        "courses": len(runs),
+        "succeeded": count("success"),
+        "flips": count("flipped"),
+        "wall_contacts": count("wall_contact"),
+        "deviation_violations": count("deviation_violation"),
+        "stalls": count("stalled"),
+        "timeouts": count("timed_out"),
+        "halted": count("halted"),
+        "untraversable_entries": sum(1 for r in runs if r.get("untraversable_entry")),
+        "errors": sum(1 for r in runs if r["error"]),
+        "courses_with_safe_constant": sum(
+            1 for r in runs if best.get(r["course"], {}).get("speed_mps") is not None
+        ),
+        "time_ratio_n": len(ratios),
+        "median_time_ratio_vs_best_constant": (
+            round(statistics.median(ratios), 4) if ratios else None
+        ),
+        "failed": failed,
+    }
+
+
+@dataclasses.dataclass(frozen=True)
+class CampaignSettings:
+    """How a campaign runs: workers, executor, whether to compute the constant baseline."""
+
+    workers: int = 1
+    executor: str = "local"  # one of EXECUTORS
+    best_constant: bool = True
+
+
+def _run_tasks(
+    tasks: list[tuple[str, PlannerChoice, bool, bool]], settings: CampaignSettings
+) -> Iterator[tuple[dict[str, Any] | None, dict[str, Any] | None]]:
+    """Yields each task's records as it finishes, on the chosen executor."""
+    if settings.executor == "ray":
+        import ray  # optional extra: terrain-speed[ray]
+
+        started = not ray.is_initialized()
+        if started:
+            ray.init(num_cpus=settings.workers, include_dashboard=False, log_to_driver=False)
+        try:
+            remote = ray.remote(_course_task)
+            pending = [remote.remote(*t) for t in tasks]
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1)
+                yield ray.get(done[0])
+        finally:
+            if started:
+                ray.shutdown()
+        return
+    if settings.workers <= 1 or len(tasks) <= 1:
+        for t in tasks:
+            yield _course_task(*t)
+        return
+    ctx = multiprocessing.get_context("spawn")  # no MuJoCo state shared through fork
+    with concurrent.futures.ProcessPoolExecutor(settings.workers, mp_context=ctx) as pool:
+        futures = [pool.submit(_course_task, *t) for t in tasks]
+        for fut in concurrent.futures.as_completed(futures):
+            yield fut.result()
+
+
+@dataclasses.dataclass
+class CampaignOutcome:
+    """What a campaign did and found."""
+
+    summary: dict[str, Any]
+    ran: int
+    skipped: int
+    warnings: list[str]
+    store: Path
+
+
+def run_campaign(
+    course_dir: str | Path,
+    choice: PlannerChoice,
+    settings: CampaignSettings | None = None,
+    on_record: Callable[[dict[str, Any]], None] | None = None,
+) -> CampaignOutcome:
+    """Runs `choice` on every course of `course_dir` not done yet, and summarises them all."""
+    settings = settings or CampaignSettings()
+    problems = choice.problems()
+    if settings.executor not in EXECUTORS:
+        problems.append(f"--executor: {settings.executor!r} is not one of {', '.join(EXECUTORS)}")
+    if not 1 <= settings.workers <= 256:
+        problems.append(f"--workers: {settings.workers} is outside [1, 256]")
+    if problems:
+        raise CampaignError(problems)
+    d = Path(course_dir)
+    files = check_courses(d)
+    store = d / STORE_DIR
+    label = choice.label()
+    run_path, best_path = store / f"{label}.jsonl", store / BEST_FILE
+    done, warnings = read_store(run_path)
+    best, best_warnings = read_store(best_path)
+    warnings += best_warnings
+    digests = {f.name: file_sha256(f) for f in files}
+
+    def fresh(records: dict[str, dict[str, Any]], name: str) -> bool:
+        r = records.get(name)
+        return r is not None and r.get("course_sha256") == digests[name]
+
+    tasks = []
+    for f in files:
+        need_run = not fresh(done, f.name)
+        need_best = settings.best_constant and not fresh(best, f.name)
+        if need_run or need_best:
+            tasks.append((str(f), choice, need_run, need_best))
+    ran = 0
+    for run, best_record in _run_tasks(tasks, settings):
+        if best_record is not None:
+            append_record(best_path, best_record)
+            best[best_record["course"]] = best_record
+        if run is not None:
+            append_record(run_path, run)
+            done[run["course"]] = run
+            ran += 1
+            if on_record is not None:
+                on_record(run)
+    runs = [done[f.name] for f in files]
+    summary = summarise(label, runs, best if settings.best_constant else {})
+    store.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(store / f"{label}.summary.json", summary)
+    return CampaignOutcome(summary, ran, len(files) - ran, warnings, run_path)

@@ -1,0 +1,134 @@
+"""Commands for reliability: random courses and safety campaigns over them."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from terrain_speed.campaign import (
+    EXECUTORS,
+    PLANNERS,
+    CampaignError,
+    CampaignSettings,
+    PlannerChoice,
+    run_campaign,
+)
+from terrain_speed.cli._app import InputError, app, fail, print_json, user_errors
+from terrain_speed.course_gen import generate_courses
+
+courses_app = typer.Typer(
+    help="Course files: random ones for campaigns.", no_args_is_help=True, add_completion=False
+)
+app.add_typer(courses_app, name="courses")
+
+MAX_COURSES = 100_000
+
+
+@contextlib.contextmanager
+def _campaign_errors() -> Iterator[None]:
+    """Adds the campaign's errors (settings, model files) to the CLI's error contract."""
+    with user_errors():
+        try:
+            yield
+        except CampaignError as err:
+            fail(err.problems)
+        except OSError as err:  # e.g. the store's folder is not writable
+            fail(f"{err.filename or '(file)'}: (file): cannot write ({err.strerror})")
+
+
+@courses_app.command("random")
+def courses_random(
+    n: int = typer.Option(..., "--n", help="How many courses to write."),
+    seed: int = typer.Option(..., "--seed", help="Seed: the same seed gives the same files."),
+    out: Path = typer.Option(..., "--out", help="Directory for course_NNNN.yaml + manifest."),
+) -> None:
+    """Write N random valid course files (turns, ramps, zones, walls or open, alternatives)."""
+    with user_errors():
+        problems = []
+        if not 1 <= n <= MAX_COURSES:
+            problems.append(f"--n: {n} is outside [1, {MAX_COURSES}]")
+        if seed < 0:
+            problems.append(f"--seed: {seed} is negative")
+        if out.exists() and not out.is_dir():
+            problems.append(f"{out}: --out: exists and is not a directory")
+        if problems:
+            raise InputError(problems)
+        try:
+            files = generate_courses(n, seed, out)
+        except OSError as err:
+            raise InputError(f"{out}: --out: cannot write ({err.strerror})") from None
+    print(f"wrote {len(files)} course(s) and manifest.json to {out}")
+
+
+def _progress(record: dict[str, Any]) -> None:
+    m = record.get("metrics", {})
+    if record["error"]:
+        verdict = f"error: {record['error']}"
+    elif m.get("success"):
+        verdict = f"success in {m['time_s']:.1f} s on {record['path_taken']}"
+    else:
+        verdict = f"failed: {m.get('abort_reason', '')}"
+    print(f"{record['course']}: {verdict}", file=sys.stderr)
+
+
+@app.command()
+def campaign(
+    course_dir: Path = typer.Argument(..., help="Directory of course files (*.yaml)."),
+    planner: str = typer.Option(..., help=f"One of {', '.join(PLANNERS)}."),
+    speed: float | None = typer.Option(
+        None, help="constant: its speed; curvature: v_max (default 2.0), m/s."
+    ),
+    models: Path | None = typer.Option(None, help="adaptive: model directory (default shipped)."),
+    fault: list[str] = typer.Option([], "--fault", help="KIND=LEVEL, repeatable (see faults)."),
+    fault_seed: int = typer.Option(0, help="Seed of the fault noise."),
+    workers: int = typer.Option(
+        min(4, os.cpu_count() or 1), help="Worker processes (1: in this process)."
+    ),
+    executor: str = typer.Option("local", help=f"One of {', '.join(EXECUTORS)}."),
+    no_best_constant: bool = typer.Option(
+        False, "--no-best-constant", help="Skip the best-safe-constant search (no time ratio)."
+    ),
+    json_out: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
+) -> None:
+    """Run a planner on every course of a directory (resumable) and summarise its safety."""
+    with _campaign_errors():
+        choice = PlannerChoice(
+            planner,
+            speed_mps=speed,
+            models_dir=str(models) if models is not None else None,
+            faults=tuple(fault),
+            fault_seed=fault_seed,
+        )
+        settings = CampaignSettings(
+            workers=workers, executor=executor, best_constant=not no_best_constant
+        )
+        if planner == "adaptive":
+            from terrain_speed.campaign import load_models
+
+            load_models(choice.models_dir)  # a missing or corrupt model set fails here, cleanly
+        outcome = run_campaign(course_dir, choice, settings, on_record=_progress)
+    for w in outcome.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    s = outcome.summary
+    if json_out:
+        print_json({**s, "ran": outcome.ran, "skipped": outcome.skipped})
+        return
+    print(f"{s['planner']}: {s['courses']} course(s), ran {outcome.ran}, skipped {outcome.skipped}")
+    print(
+        f"  succeeded {s['succeeded']}; flips {s['flips']}, wall contacts {s['wall_contacts']}, "
+        f"deviation violations {s['deviation_violations']}, stalls {s['stalls']}, "
+        f"untraversable entries {s['untraversable_entries']}, halted {s['halted']}, "
+        f"errors {s['errors']}"
+    )
+    ratio = s["median_time_ratio_vs_best_constant"]
+    print(
+        f"  median time / best safe constant: "
+        f"{'n/a' if ratio is None else f'{ratio:.3f}'} over {s['time_ratio_n']} course(s)"
+    )
+    print(f"  records in {outcome.store}")

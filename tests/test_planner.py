@@ -190,12 +190,14 @@ def test_alignment_check_delays_speeding_up_and_trace_says_why():
 
 # --- replanning (no physics needed) ----------------------------------------------------------
 RAMP_UP = {"at_m": 12.0, "length_m": 3.0, "angle_rad": 0.4}
+# Down again before the goal, which the other paths reach at ground level.
+RAMP_DOWN = {"at_m": 17.0, "length_m": 3.0, "angle_rad": -0.4}
 
 
 def test_replans_to_the_next_path_by_priority_when_a_ramp_is_untraversable():
     course = _course(
         [
-            {"name": "main", "waypoints": [[0, 0], [25, 0]], "ramps": [RAMP_UP]},
+            {"name": "main", "waypoints": [[0, 0], [25, 0]], "ramps": [RAMP_UP, RAMP_DOWN]},
             {"name": "long", "waypoints": [[0, 0], [0, 20], [25, 20], [25, 0]]},
             {"name": "detour", "waypoints": [[0, 0], [0, -10], [25, -10], [25, 0]]},
         ],
@@ -213,7 +215,7 @@ def test_replans_to_the_next_path_by_priority_when_a_ramp_is_untraversable():
 def test_halts_when_no_path_within_half_delta():
     course = _course(
         [
-            {"name": "main", "waypoints": [[0, 0], [25, 0]], "ramps": [RAMP_UP]},
+            {"name": "main", "waypoints": [[0, 0], [25, 0]], "ramps": [RAMP_UP, RAMP_DOWN]},
             {"name": "other", "waypoints": [[0, 0], [0, 10], [25, 10], [25, 0]]},
         ],
         mu=0.09,

@@ -136,3 +136,18 @@ def test_a_ramp_overlapping_another_stretch_is_rejected():
     }
     with pytest.raises(CourseError, match="does not match this path's height profile"):
         build_course(parse_course(data))
+
+
+def test_walls_narrower_than_the_vehicle_are_refused():
+    from terrain_speed.sim import Simulation
+
+    data = {
+        "name": "narrow",
+        "friction": 0.5,
+        "deviation_m": 0.15,
+        "walls": True,
+        "paths": [{"name": "p", "waypoints": [[0, 0], [10, 0]]}],
+    }
+    course = build_course(parse_course(data))
+    with pytest.raises(CourseError, match="half-width"):
+        Simulation(course)

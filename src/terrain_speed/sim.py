@@ -14,7 +14,7 @@ from typing import Any, Protocol
 import mujoco
 import numpy as np
 
-from terrain_speed.course import Course
+from terrain_speed.course import Course, CourseError
 from terrain_speed.geometry import ResampledPath
 from terrain_speed.scene import PhysicsParams, build_model
 from terrain_speed.vehicle import WHEEL_NAMES, VehicleParams
@@ -140,6 +140,13 @@ class Simulation:
     ):
         self.course = course
         self.vehicle = vehicle or VehicleParams()
+        if course.spec.walls and course.deviation_m <= self.vehicle.half_width_m:
+            raise CourseError(
+                [
+                    f"{course.name}: deviation_m: {course.deviation_m} m puts the walls closer to "
+                    f"the path than the vehicle's half-width ({self.vehicle.half_width_m:.3f} m)"
+                ]
+            )
         self.physics = physics or PhysicsParams()
         self.loop = loop or LoopParams()
         self.model = build_model(course, self.vehicle, self.physics)

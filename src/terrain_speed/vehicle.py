@@ -66,6 +66,11 @@ class VehicleParams:
         return self.track_m * self.wheel_separation_multiplier
 
     @property
+    def half_width_m(self) -> float:
+        """Returns the distance from the centre line to the outer face of a tyre."""
+        return 0.5 * (self.track_m + self.wheel_width_m)
+
+    @property
     def axle_height_m(self) -> float:
         """Returns the height of the wheel axles above flat ground."""
         return self.wheel_radius_m

@@ -7,7 +7,8 @@ Run: .venv/bin/python benchmarks/bench_planner.py [--models DIR] [--repeats 5]
    99th percentile of single calls are printed against the issue's 100 us target.
 2. Share: the same closed-loop run with the planner timed inside the loop; the planner's
    share is its time over the run's wall time.
-Both in one process, on the same course (case study, mu = 0.09, walls variant).
+Both in one process, on the same course (case study, mu = 0.09, walls variant), for each
+reaction rule (`--rule`, default both: "envelope", the default, and the paper's "table").
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import numpy as np
 
 from terrain_speed.casestudy import VARIANTS, course_path, with_variant
 from terrain_speed.course import load_course
-from terrain_speed.planner import AdaptivePlanner
+from terrain_speed.planner import AdaptivePlanner, PlannerParams
 from terrain_speed.sim import Observation, Simulation
 from terrain_speed.speed_models import LearnedSpeedModels
 
@@ -58,30 +59,38 @@ def main() -> None:
     ap.add_argument("--models", type=Path, default=None)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--mu", type=float, default=0.09)
+    ap.add_argument("--rule", choices=("envelope", "table"), action="append", default=None)
     args = ap.parse_args()
     models = LearnedSpeedModels.load(args.models)
-    course = with_variant(load_course(course_path()), VARIANTS["walls"], args.mu)
+    for rule in args.rule or ["envelope", "table"]:
+        print(f"--- reaction rule {rule!r}")
+        bench(models, args.mu, args.repeats, PlannerParams(reaction_rule=rule))
+
+
+def bench(models: LearnedSpeedModels, mu: float, repeats: int, params: PlannerParams) -> None:
+    """Prints the closed-loop share and the single-tick times of one planner setting."""
+    course = with_variant(load_course(course_path()), VARIANTS["walls"], mu)
     sim = Simulation(course)
 
     shares, runs = [], []
-    for _ in range(args.repeats):
-        timed = Timed(AdaptivePlanner(models))
+    for _ in range(repeats):
+        timed = Timed(AdaptivePlanner(models, params))
         r = sim.run(timed)
         shares.append(timed.spent_s / r.wall_time_s)
         runs.append(r)
     r = runs[-1]
     tr = r.traces
     print(
-        f"closed loop ({course.name}, mu={args.mu:g}): {r.time_s:.1f} s simulated, "
+        f"closed loop ({course.name}, mu={mu:g}): {r.time_s:.1f} s simulated, "
         f"success={r.success}, {len(tr['time_s'])} ticks, wall {r.wall_time_s:.2f} s"
     )
     print(
         f"planner share of the run's wall time: median {statistics.median(shares):.1%} "
-        f"(min {min(shares):.1%}, max {max(shares):.1%}, {args.repeats} runs)"
+        f"(min {min(shares):.1%}, max {max(shares):.1%}, {repeats} runs)"
     )
 
     # Single ticks on the recorded observations, replayed through a fresh planner.
-    planner = AdaptivePlanner(models)
+    planner = AdaptivePlanner(models, params)
     planner.reset(course, sim.paths)
     obs = [
         Observation(

@@ -13,7 +13,10 @@ from test_planner import AnalyticModels
 
 from terrain_speed.casestudy import VARIANTS, course_path, run_cell, with_variant
 from terrain_speed.course import load_course
+from terrain_speed.planner import BOUND_UPHILL_MAX, AdaptivePlanner, PlannerParams
 from terrain_speed.report import ReportError, markdown_table, read_results, write_results
+from terrain_speed.sim import Simulation
+from terrain_speed.speed_models import LearnedSpeedModels
 
 REPO_COURSE = Path(__file__).parents[1] / "courses" / "case_study.yaml"
 
@@ -118,3 +121,37 @@ def test_results_json_round_trip_and_corruption(tmp_path):
     path.write_text(path.read_text().replace("adaptive", "constant"))
     with pytest.raises(ReportError, match="checksum mismatch"):
         read_results(path)
+
+
+# --- with the shipped (learned) models --------------------------------------------------------
+@pytest.fixture(scope="module")
+def learned():
+    return LearnedSpeedModels.load()
+
+
+def test_learned_adaptive_climbs_ramp_b_without_flipping_at_mu_1(base, learned):
+    # Ramp B (1 m at +0.6 rad) flips from 1.7 m/s in the ramp data; without an uphill
+    # maximum the planner arrived at ~1.9 m/s and flipped. Both reaction rules bound it.
+    course = with_variant(base, VARIANTS["walls"], 1.0)
+    for rule in ("envelope", "table"):
+        planner = AdaptivePlanner(learned, PlannerParams(reaction_rule=rule))
+        r = Simulation(course).run(planner)
+        assert r.success and not r.flipped, (rule, r.abort_reason)
+        assert r.path_taken == "main"
+        d = planner.decision_trace()
+        on_b_up = (d["s_m"] >= 57.0) & (d["s_m"] <= 57.0 + math.cos(0.6))
+        assert BOUND_UPHILL_MAX in d["bound"]
+        assert d["cmd_speed_mps"][on_b_up].max() <= 1.6  # the measured max safe speed
+
+
+def test_learned_envelope_beats_the_table_rule_on_ice(base, learned):
+    # mu = 0.009, open ground: the Table I look-ahead (23 m) keeps the sharpest-turn speed
+    # for long stretches; the braking envelope only slows where braking must start.
+    course = with_variant(base, VARIANTS["open"], 0.009)
+    runs = {
+        rule: Simulation(course).run(AdaptivePlanner(learned, PlannerParams(reaction_rule=rule)))
+        for rule in ("envelope", "table")
+    }
+    for rule, r in runs.items():
+        assert r.success, (rule, r.abort_reason)
+    assert runs["envelope"].time_s < 0.8 * runs["table"].time_s

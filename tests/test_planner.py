@@ -15,9 +15,12 @@ from terrain_speed.planner import (
     BOUND_FALLBACK,
     BOUND_HALT,
     BOUND_UPHILL,
+    BOUND_UPHILL_MAX,
     AdaptivePlanner,
     PlannerParams,
     alignment_gate,
+    braking_envelope,
+    envelope_bound_mps,
     speed_decision,
     turn_angle_rad,
 )
@@ -34,8 +37,10 @@ class AnalyticModels:
     follow an arc of radius R = delta cos(theta/2) / (1 - cos(theta/2)); it takes a quarter
     of the friction limit, v = sqrt(mu g R / 4), within [0.2, 2] m/s. Ramps: a climb is
     traversable when mu exceeds tan(angle) by 10 % (traction, no run-up needed: minimum
-    0.2 m/s); a descent always is, at most 0.5 m/s when steeper than 0.5 rad. Look-ahead:
-    the paper's Table I.
+    0.2 m/s), at most 1.5 m/s when steeper than 0.5 rad (a stand-in for the measured
+    flips of fast steep climbs); a descent always is, at most 0.5 m/s when steeper than
+    0.5 rad. Look-ahead: the paper's Table I. Braking: friction-limited, a = g min(mu, 0.85)
+    (the motors cap it on grip).
     """
 
     def __init__(self, lookahead_scale: float = 1.0):
@@ -62,6 +67,23 @@ class AnalyticModels:
 
     def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         return SpeedPrediction(0.2, 0.2, 0.0)
+
+    def uphill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        v = 1.5 if abs(angle_rad) > 0.5 else 2.0
+        return SpeedPrediction(v, v, 0.0)
+
+    def braking_decel_mps2(self, mu: float) -> float:
+        return G_MPS2 * min(mu, 0.85)
+
+
+class NarrowBandModels(AnalyticModels):
+    """Climbs need at least 1.5 m/s but flip above 1.0 m/s: an empty safe band."""
+
+    def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        return SpeedPrediction(1.5, 1.5, 0.0)
+
+    def uphill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        return SpeedPrediction(1.0, 1.0, 0.0)
 
 
 class BrokenModels(AnalyticModels):
@@ -119,6 +141,29 @@ def test_speed_decision_block_bounds_and_conflicts():
     # Uphill min 1.2 (nearest) vs a later downhill max 0.6: the nearer ramp wins.
     assert speed_decision(0.3, [(BOUND_UPHILL, 1.2), (BOUND_DOWNHILL, 0.6)])[0] == 1.2
     assert speed_decision(1.8, [(BOUND_DOWNHILL, 0.6), (BOUND_UPHILL, 1.2)])[0] == 0.6
+    # A climb's band [min, max] (beyond the paper): too fast is lowered to the uphill max.
+    climb = [(BOUND_UPHILL, 0.3), (BOUND_UPHILL_MAX, 1.5)]
+    assert speed_decision(2.0, climb)[:2] == (1.5, BOUND_UPHILL_MAX)
+    assert speed_decision(0.1, climb)[:2] == (0.3, BOUND_UPHILL)
+    assert speed_decision(1.0, climb)[:2] == (1.0, None)
+
+
+def test_braking_envelope_is_the_least_speed_that_still_brakes_in_time():
+    grid = np.array([0.0, math.pi])
+    curve = np.array([2.0, 0.2])  # turn speed falls linearly with theta
+    theta = np.array([0.0, 0.0, math.pi / 2, math.pi])
+    ahead = np.array([0.0, 1.0, 5.0, 9.0])
+    v, k = braking_envelope(theta, ahead, grid, curve, decel_mps2=0.1, margin_m=1.0)
+    allowed = np.sqrt(np.array([2.0, 2.0, 1.1, 0.2]) ** 2 + 2 * 0.1 * np.array([0, 0, 4, 8]))
+    # The sharp far turn binds, not the gentler near one: [2, 2, 1.42, 1.28].
+    assert k == int(np.argmin(allowed)) == 3 and v == pytest.approx(allowed.min())
+    # Within the margin the turn speed itself holds; the current point counts (ahead 0).
+    v_now, k_now = braking_envelope(
+        np.array([math.pi, 0.0]), np.array([0.0, 3.0]), grid, curve, 1.0, 1.0
+    )
+    assert (v_now, k_now) == (pytest.approx(0.2), 0)
+    assert envelope_bound_mps(1.0, 0.5, 2.0, 1.0) == 1.0  # inside the margin: the bound
+    assert envelope_bound_mps(1.0, 3.0, 2.0, 1.0) == pytest.approx(math.sqrt(1.0 + 8.0))
 
 
 # --- fallbacks and limits (no physics needed) -----------------------------------------------
@@ -190,7 +235,8 @@ def test_alignment_check_delays_speeding_up_and_trace_says_why():
 
 # --- replanning (no physics needed) ----------------------------------------------------------
 RAMP_UP = {"at_m": 12.0, "length_m": 3.0, "angle_rad": 0.4}
-# Down again before the goal, which the other paths reach at ground level.
+# Back down before the shared goal: the course builder rejects paths whose ground differs
+# where they meet.
 RAMP_DOWN = {"at_m": 17.0, "length_m": 3.0, "angle_rad": -0.4}
 
 
@@ -230,6 +276,18 @@ def test_halts_when_no_path_within_half_delta():
 
 
 # --- closed loop in MuJoCo -----------------------------------------------------------------
+def test_an_empty_climb_band_is_not_traversable_and_halts():
+    climb = {"at_m": 15.0, "length_m": 1.0, "angle_rad": 0.6}
+    course = _course([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb]}])
+    planner = AdaptivePlanner(NarrowBandModels())
+    path = _reset(planner, course)[0]
+    v, _ = planner(_obs(0.0, 0.0, 0.0, path))
+    assert v == 0.0 and planner.halted is not None
+    assert "empty safe band: uphill min 1.50 > uphill max 1.00" in planner.halted
+    judged = planner.decision_trace()["ramp_judgements"]["p/0"]
+    assert judged["traversable"] is False and judged["probability"] == 1.0
+
+
 def test_stops_short_of_an_untraversable_ramp_with_no_alternative():
     far = {"at_m": 30.0, "length_m": 3.0, "angle_rad": 0.4}  # seen on the move (20 m range)
     course = _course([{"name": "only", "waypoints": [[0, 0], [40, 0]], "ramps": [far]}], 0.09)
@@ -270,26 +328,53 @@ def test_reaches_the_downhill_bound_at_the_ramp():
     assert BOUND_DOWNHILL in d["bound"]
 
 
-def _first_slowdown_before_corner_m(mu: float) -> float:
-    leg = 20.0
-    corner = (leg, 0.0)
-    after = (leg + leg * math.cos(math.radians(135)), leg * math.sin(math.radians(135)))
+LEG_M = 20.0
+
+
+def _hairpin_run(mu: float, rule: str):  # type: ignore[no-untyped-def]
+    corner = (LEG_M, 0.0)
+    after = (LEG_M + LEG_M * math.cos(math.radians(135)), LEG_M * math.sin(math.radians(135)))
     course = _course([{"name": "p", "waypoints": [[0, 0], list(corner), list(after)]}], mu, 1.0)
-    result = Simulation(course).run(AdaptivePlanner(AnalyticModels()))
+    result = Simulation(course).run(
+        AdaptivePlanner(AnalyticModels(), PlannerParams(reaction_rule=rule))
+    )
+    assert result.success, result.abort_reason
+    return result
+
+
+def _first_slowdown_before_corner_m(result) -> float:  # type: ignore[no-untyped-def]
     tr = result.traces
     fast = np.flatnonzero(tr["cmd_speed_mps"] >= 1.99)
     assert fast.size, "never reached top speed on the first leg"
     after = np.flatnonzero((tr["cmd_speed_mps"] < 1.99) & (np.arange(len(tr["x_m"])) > fast[0]))
-    assert result.success, result.abort_reason
-    return leg - float(tr["progress_m"][after[0]])
+    return LEG_M - float(tr["progress_m"][after[0]])
 
 
-def test_slows_before_a_turn_earlier_on_low_mu():
+def test_table_rule_slows_before_a_turn_earlier_on_low_mu():
     # A 135 deg turn. Table I: L = 2.5 m at mu = 1, 5 m at mu = 0.09; the slow-down starts
     # when the turn enters the look-ahead (within a path spacing and a tick of travel).
-    high, low = _first_slowdown_before_corner_m(1.0), _first_slowdown_before_corner_m(0.09)
+    high = _first_slowdown_before_corner_m(_hairpin_run(1.0, "table"))
+    low = _first_slowdown_before_corner_m(_hairpin_run(0.09, "table"))
     assert low > high
     assert high == pytest.approx(2.5, abs=0.3) and low == pytest.approx(5.0, abs=0.3)
+
+
+@pytest.mark.parametrize("mu", [1.0, 0.09])
+def test_envelope_rule_brakes_from_the_braking_distance_and_is_slow_at_the_turn(mu):
+    # The envelope starts braking where sqrt(v_turn^2 + 2 a (d - reach)) falls below top
+    # speed, a = safety factor x the stopping deceleration, and the vehicle (not only the
+    # command) is down to the turn speed where pure pursuit starts turning.
+    p, models = PlannerParams(), AnalyticModels()
+    a = p.brake_safety_factor * models.braking_decel_mps2(mu)
+    v_turn = models.flat_max_speed(mu, math.radians(135), 1.0).value_mps
+    expected = p.envelope_reach_m + (1.99**2 - v_turn**2) / (2 * a)
+    result = _hairpin_run(mu, "envelope")
+    # Slack: a path spacing plus one tick of travel at top speed (0.1 + 0.04 m).
+    assert _first_slowdown_before_corner_m(result) == pytest.approx(expected, abs=0.15)
+    tr = result.traces
+    at_turn = int(np.argmax(tr["progress_m"] >= LEG_M - p.pursuit.horizon_m))
+    # Slack: the servo's tracking error of one tick, 0.05 m/s.
+    assert tr["speed_mps"][at_turn] <= v_turn + 0.05
 
 
 def test_replanned_run_in_mujoco_records_the_switch():

@@ -72,6 +72,7 @@ def test_fast_query_equals_batched_formula(models: LearnedSpeedModels, name: str
         "traversability": (1.5, -0.5, 0.5),
         "downhill": (0.5, -0.55, 2.0),
         "uphill": (1.0, 0.5, 1.0),
+        "uphill_max": (1.0, 0.6, 1.0),
     }[name]
     rng = np.random.default_rng([fresh.settings.seed, sm.NETWORK_NAMES.index(name)])
     samples = net.samples(np.array([raw]), fresh.settings.samples, rng)
@@ -84,6 +85,7 @@ def test_fast_query_equals_batched_formula(models: LearnedSpeedModels, name: str
         "flat": fresh.flat_max_speed,
         "downhill": fresh.downhill_max_speed,
         "uphill": fresh.uphill_min_speed,
+        "uphill_max": fresh.uphill_max_speed,
     }
     pred = call[name](*raw)
     assert pred.in_domain and pred.note == ""
@@ -206,6 +208,11 @@ def test_load_round_trip_of_a_copy(model_dir: Path) -> None:
         (lambda d: _edit_text(d / "lookahead.json"), "lookahead.json: (file): sha256 differs"),
         (lambda d: _resign(d, "flat", format_version=99), "flat.json: format_version: 99"),
         (
+            lambda d: _resign(d, "flat", format_version=1),
+            "format_version: 1 (a four-network set without uphill_max)",
+        ),
+        (lambda d: (d / "uphill_max.json").unlink(), "uphill_max.json: (file): no such file"),
+        (
             lambda d: _resign(d, "downhill", inputs=["mu", "length_m", "angle_rad"]),
             "downhill.json: inputs",
         ),
@@ -246,3 +253,32 @@ def _edit_json(path: Path, **arch: object) -> None:
 
 def _edit_text(path: Path) -> None:
     path.write_text(path.read_text().replace('"lookahead_m": ', '"lookahead_m":  ', 1))
+
+
+def test_uphill_max_bounds_steep_climbs_below_their_measured_flip(
+    models: LearnedSpeedModels,
+) -> None:
+    # The seed labels: 1 m at +0.6 rad on mu = 1 is safe at 0.1-1.6 m/s and flips from 1.7;
+    # the adjusted bound must not exceed the measured max, and must leave a band above the
+    # uphill minimum (the ramp stays traversable).
+    up_max = models.uphill_max_speed(1.0, 0.6, 1.0)
+    up_min = models.uphill_min_speed(1.0, 0.6, 1.0)
+    assert up_max.in_domain and up_max.value_mps <= 1.6
+    assert up_min.value_mps < up_max.value_mps
+    # Harder than trained (steeper): not trusted, the slowest trained speed.
+    steep = models.uphill_max_speed(1.0, 0.9, 1.0)
+    assert not steep.in_domain and steep.value_mps == models.networks["uphill_max"].output_lo
+
+
+def test_braking_deceleration_follows_the_measured_stopping_distances(
+    models: LearnedSpeedModels,
+) -> None:
+    table = models.lookahead
+    v = table.stop_speed_mps
+    for mu, d in table.stopping:  # at a measured mu: exactly v^2 / (2 d)
+        assert models.braking_decel_mps2(mu) == pytest.approx(v * v / (2 * d), rel=1e-9)
+    mus = [m for m, _ in table.stopping]
+    a = [models.braking_decel_mps2(m) for m in np.geomspace(mus[0] / 2, 1.0, 25)]
+    assert all(x < y for x, y in zip(a, a[1:], strict=False))  # more grip, harder braking
+    with pytest.raises(ValueError):
+        models.braking_decel_mps2(0.0)

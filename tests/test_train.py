@@ -152,6 +152,8 @@ def test_evaluate_reports_the_issue_keys(
         "flat_unsafe_adjusted",
         "downhill_unsafe_adjusted",
         "uphill_unsafe_adjusted",
+        "uphill_max_unsafe_adjusted",
+        "uphill_max_unsafe_raw",
         "traversability_cv_error",
     ):
         assert 0.0 <= report[key] <= 1.0, key

@@ -176,7 +176,8 @@ def cell_key(course: Course, variant: str, mu: float, planner: str, models: str)
         "models": models if planner == "adaptive" else "",
         "vehicle": VehicleParams().hash(),
         "physics": dataclasses.asdict(PhysicsParams()),
-        "planner_params": repr(PlannerParams()),
+        # Only the adaptive planner's cells depend on its settings.
+        "planner_params": repr(PlannerParams()) if planner == "adaptive" else "",
         "package": terrain_speed.__version__,
     }
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()

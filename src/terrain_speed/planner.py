@@ -8,14 +8,24 @@ speed, and steers with the same pure pursuit as every baseline (section V-A):
 step                   what it does
 =====================  ===================================================================
 look-ahead             L = models.lookahead_m(mu) for the lowest mu within L (Table I)
-turn scan              theta = max |path heading - vehicle heading| over the points up to L
-                       (eq. 3, Fig. 5): a sharp near turn is never hidden by a gentle far one
-flat speed             models.flat_max_speed(mu, theta, delta), uncertainty-adjusted (V-D)
+turn scan              reaction rule "table" (the paper's): theta = max |path heading -
+                       vehicle heading| over the points up to L (eq. 3, Fig. 5), so a sharp
+                       near turn is never hidden by a gentle far one; flat speed =
+                       models.flat_max_speed(mu, theta, delta), uncertainty-adjusted (V-D).
+                       Reaction rule "envelope" (beyond the paper, see `braking_envelope`):
+                       every point j ahead within the braking horizon allows
+                       sqrt(v_turn(theta_j)^2 + 2 a_brake (s_j - s - margin)); the flat
+                       speed is the least of them (the current point included)
 alignment check        a higher speed only after |phi_x - psi_tau| < epsilon for n_a ticks
                        (eq. 4); a lower one at once
 ramps                  within the sensing range: traversability (V-C-2); if traversable the
-                       speed decision block bounds the speed by the uphill minimum / downhill
-                       maximum from the reaction distance L before the ramp to its end (V-C-3)
+                       speed decision block bounds a climb by [uphill minimum, uphill
+                       maximum] (the maximum goes beyond the paper: steep climbs flip when
+                       fast) and a descent by the downhill maximum (V-C-3); an empty band
+                       (min > max) is not traversable. "table": from L before the ramp to its
+                       end; "envelope": an upper bound braked to by the ramp's start at
+                       a_brake, a lower bound from where accelerating at a_brake from rest
+                       would just reach it there
 replanning             an untraversable ramp ahead: switch to the next path by priority
                        (shortest first) that passes within delta/2 of the vehicle; none: stop
                        short of the ramp and set `halted` with the reason
@@ -45,6 +55,7 @@ from terrain_speed.speed_interface import SpeedModels, SpeedPrediction
 BOUND_FLAT = "flat"  # the flat network's speed, taken as predicted
 BOUND_HOLD = "alignment_hold"  # a faster flat speed withheld by the alignment check (eq. 4)
 BOUND_UPHILL = "uphill_min"  # raised to the uphill minimum of a ramp ahead
+BOUND_UPHILL_MAX = "uphill_max"  # lowered to the uphill maximum of a climb ahead (beyond paper)
 BOUND_DOWNHILL = "downhill_max"  # lowered to the downhill maximum of a ramp ahead
 BOUND_HALT = "halt"  # stopping for good (no traversable path, or a lasting fault)
 BOUND_FALLBACK = "fallback"  # stopping this tick: an input or a prediction was not finite
@@ -72,8 +83,33 @@ class PlannerParams:
     wall_clearance_m: float = 0.31
     replan_radius_fraction: float = 0.5  # switch only to a path within this * delta
     fallback_halt_s: float = 1.0  # a fault lasting this long halts the vehicle for good
+    # How the planner reacts to what lies ahead: "table" is the paper's (Table I look-ahead,
+    # the largest turn within it); "envelope" brakes to each point's turn speed at the
+    # measured deceleration (see `braking_envelope`). The default was chosen by measurement
+    # on the case study and random courses (docs/planner.md).
+    reaction_rule: str = "envelope"
+    # The envelope's deceleration is this share of the one measured in the stopping trials
+    # (v^2 / 2 d_stop from top speed; lookahead.json): the trials brake from a step to zero,
+    # the planner along a falling command with pursuit steering, and the vehicle's speed
+    # lags the command, so it is not assumed to do as well.
+    brake_safety_factor: float = 0.7
+    # Every distance to a turn or ramp is shortened by the pursuit horizon (pure pursuit
+    # starts turning that far before a corner, and the flat trials entered their turn at a
+    # steady speed) plus this much for the speed's lag behind a falling command. With 0.5 m
+    # in all (no pursuit horizon) a random 135-degree hairpin on mu = 0.009 hit the wall.
+    envelope_margin_m: float = 0.5
+    envelope_theta_step_rad: float = math.radians(2.5)  # grid of the cached turn-speed curve
+    # Each grid point of that curve is the mean of this many K-sample adjusted predictions:
+    # one K = 10 query's mean - 2 sigma scatters by ~0.1 m/s, and the curve is then made
+    # non-increasing, which would carry every low draw to all sharper turns.
+    envelope_curve_repeats: int = 8
     control_dt_s: float = 0.02  # the loop's tick (50 Hz), for counting fallback time
     pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
+
+    @property
+    def envelope_reach_m(self) -> float:
+        """Returns how far before a turn or ramp the envelope wants its speed reached."""
+        return self.pursuit.horizon_m + self.envelope_margin_m
 
 
 @dataclasses.dataclass(frozen=True)
@@ -95,6 +131,17 @@ class RampJudgement:
     probability: float  # traversability (section V-C-2)
     traversable: bool
     bound: SpeedPrediction | None  # uphill minimum or downhill maximum; None if untraversable
+    upper: SpeedPrediction | None = None  # a climb's uphill maximum (beyond the paper)
+    reason: str = ""  # why a ramp the network passes is still not traversable
+
+    def band_mps(self) -> tuple[float, float]:
+        """Returns (lowest, highest) safe speed on the ramp (0 and inf where unbounded)."""
+        lo, hi = 0.0, math.inf
+        if self.bound is not None and self.upper is not None:  # a climb
+            lo, hi = self.bound.value_mps, self.upper.value_mps
+        elif self.bound is not None:  # a descent
+            hi = self.bound.value_mps
+        return lo, hi
 
 
 # --- the math, as pure functions -----------------------------------------------------------
@@ -128,26 +175,56 @@ def speed_decision(
     """Returns (speed, bound kind or None, bound value): the speed decision block (V-C-3).
 
     `bounds` lists (kind, value) of the ramps whose reaction window holds the vehicle, the
-    nearest ramp first. An uphill minimum raises the speed, a downhill maximum lowers it;
-    where two bounds cannot both hold, the nearest ramp's wins.
+    nearest ramp first. An uphill minimum raises the speed; an uphill or downhill maximum
+    lowers it; where two bounds cannot both hold, the nearer one (earlier in the list) wins.
     """
-    active: str | None = None
-    active_value = math.nan
     lo, hi = 0.0, math.inf
-    for k, (kind, value) in enumerate(bounds):
+    lo_kind, hi_kind = BOUND_UPHILL, BOUND_DOWNHILL
+    for kind, value in bounds:
         if kind == BOUND_UPHILL:
-            if value > hi and k > 0:
-                continue  # conflicts with a nearer downhill maximum: the nearer one wins
-            lo = max(lo, value)
+            if value > hi:
+                continue  # conflicts with a nearer maximum: the nearer one wins
+            if value > lo:
+                lo, lo_kind = value, kind
         else:
-            if value < lo and k > 0:
+            if value < lo:
                 continue
-            hi = min(hi, value)
+            if value < hi:
+                hi, hi_kind = value, kind
     if speed_mps < lo:
-        speed_mps, active, active_value = lo, BOUND_UPHILL, lo
+        return lo, lo_kind, lo
     if speed_mps > hi:
-        speed_mps, active, active_value = hi, BOUND_DOWNHILL, hi
-    return speed_mps, active, active_value
+        return hi, hi_kind, hi
+    return speed_mps, None, math.nan
+
+
+def braking_envelope(
+    theta_rad: np.ndarray,
+    ahead_m: np.ndarray,
+    theta_grid_rad: np.ndarray,
+    turn_speed_mps: np.ndarray,
+    decel_mps2: float,
+    margin_m: float,
+) -> tuple[float, int]:
+    """Returns (allowed speed now, index of the binding point): the braking envelope.
+
+    Beyond the paper: point j at distance `ahead_m[j]` with turn `theta_rad[j]` (eq. 3 per
+    point) allows sqrt(v_turn(theta_j)^2 + 2 a (ahead_j - margin)) now, the fastest speed
+    from which braking at `decel_mps2` reaches its turn speed by `margin_m` before it;
+    v_turn is interpolated on the cached curve (theta_grid_rad, turn_speed_mps).
+    """
+    v_turn = np.interp(theta_rad, theta_grid_rad, turn_speed_mps)
+    room = np.maximum(ahead_m - margin_m, 0.0)
+    allowed_sq = v_turn * v_turn + (2.0 * decel_mps2) * room
+    k = int(np.argmin(allowed_sq))
+    return math.sqrt(float(allowed_sq[k])), k
+
+
+def envelope_bound_mps(
+    bound_mps: float, ahead_m: float, decel_mps2: float, margin_m: float
+) -> float:
+    """Returns the speed allowed now by a speed limit `ahead_m` away (braking at decel_mps2)."""
+    return math.sqrt(bound_mps * bound_mps + 2.0 * decel_mps2 * max(ahead_m - margin_m, 0.0))
 
 
 def _finite(*values: float) -> bool:
@@ -182,6 +259,8 @@ class AdaptivePlanner:
         self._mu = [course.friction_at(p.points_m[:, 0], p.points_m[:, 1]) for p in paths]
         self._ramps = [self._sense_ramps(course, k, p) for k, p in enumerate(paths)]
         self._judged: dict[tuple[int, int], RampJudgement] = {}
+        # The envelope's turn-speed curve per mu (the delta is fixed for the course).
+        self._curves: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
         self._rejected: set[int] = set()
         self._aligned_ticks = 0
         self._previous_mps = 0.0
@@ -207,36 +286,87 @@ class AdaptivePlanner:
         mu, lookahead = self._mu_and_lookahead(path_k, i)
         if not _finite(mu, lookahead) or lookahead < 0.0:
             return self._fallback(obs, f"look-ahead not finite (mu={mu}, L={lookahead})")
+        envelope = p.reaction_rule == "envelope"
+        decel = horizon = math.nan
+        if envelope:
+            mu, decel, horizon = self._mu_and_horizon(path_k, i, mu)
+            if not (_finite(mu, decel, horizon) and decel > 0.0):
+                return self._fallback(obs, f"braking deceleration not usable (a={decel})")
         sensing = max(p.sensing_range_m, lookahead)
 
         # Ramps within sensing range: judge each once; replan around an untraversable one.
         ramp_bounds: list[tuple[str, float]] = []
-        why_ramp = ""
+        why_ramp: dict[str, str] = {}
         for ramp in self._ramps[path_k]:
             if ramp.s_end_m + p.ramp_exit_margin_m < s or ramp.s_start_m - s > sensing:
                 continue
             judgement = self._judge(path_k, ramp)
             if not judgement.traversable:
                 return self._replan_or_halt(obs, ramp, judgement)
-            if ramp.s_start_m - s <= lookahead and judgement.bound is not None:
-                kind = BOUND_UPHILL if ramp.angle_rad > 0 else BOUND_DOWNHILL
-                bound_mps = judgement.bound.value_mps
-                if not math.isfinite(bound_mps):
-                    return self._fallback(obs, f"ramp {ramp.index} bound not finite")
-                ramp_bounds.append((kind, bound_mps))
-                if not why_ramp:
-                    why_ramp = (
-                        f"ramp {ramp.index} ({ramp.length_m:g} m at {ramp.angle_rad:+.2f} rad) "
-                        f"{max(0.0, ramp.s_start_m - s):.1f} m ahead, within L={lookahead:g} m"
+            lo, hi = judgement.band_mps()
+            if not _finite(lo) or math.isnan(hi):
+                return self._fallback(obs, f"ramp {ramp.index} bound not finite")
+            ahead = max(0.0, ramp.s_start_m - s)
+            where = (
+                f"ramp {ramp.index} ({ramp.length_m:g} m at {ramp.angle_rad:+.2f} rad) "
+                f"{ahead:.1f} m ahead"
+            )
+            if envelope:
+                # Reach the lower bound by the ramp's start accelerating at a (from rest, so
+                # the window does not depend on the measured speed), and brake to the upper.
+                if lo > 0.0 and ahead <= lo * lo / (2.0 * decel) + p.envelope_reach_m:
+                    ramp_bounds.append((BOUND_UPHILL, lo))
+                    why_ramp.setdefault(BOUND_UPHILL, f"{where}: reach {lo:.2f} m/s by its start")
+                if hi < p.top_speed_mps:
+                    kind = BOUND_UPHILL_MAX if ramp.angle_rad > 0 else BOUND_DOWNHILL
+                    allowed = envelope_bound_mps(hi, ahead, decel, p.envelope_reach_m)
+                    if allowed < p.top_speed_mps:
+                        ramp_bounds.append((kind, allowed))
+                        why_ramp.setdefault(kind, f"{where}: brake to {hi:.2f} m/s by its start")
+            elif ahead <= lookahead:
+                if lo > 0.0:
+                    ramp_bounds.append((BOUND_UPHILL, lo))
+                if hi < math.inf:
+                    ramp_bounds.append(
+                        (BOUND_UPHILL_MAX if ramp.angle_rad > 0 else BOUND_DOWNHILL, hi)
                     )
+                for kind in (BOUND_UPHILL, BOUND_UPHILL_MAX, BOUND_DOWNHILL):
+                    why_ramp.setdefault(kind, f"{where}, within L={lookahead:g} m")
 
-        # Turn scan (eq. 3) up to the look-ahead, then the flat network (V-B-2).
-        j = min(len(path), i + 1 + int(lookahead / path.spacing_m))
-        theta = turn_angle_rad(path.heading_rad[i:j], obs.yaw_rad)
-        pred = self.models.flat_max_speed(mu, theta, self._delta_flat_m)
-        if not _finite(pred.value_mps, pred.std_mps):
-            return self._fallback(obs, f"flat prediction not finite ({pred.value_mps})")
-        flat = min(max(pred.value_mps, 0.0), p.top_speed_mps)
+        if envelope:
+            # Braking envelope over the path up to the horizon (the current point included).
+            j = min(len(path), i + 1 + int(horizon / path.spacing_m))
+            theta_pts = np.abs(
+                np.remainder(path.heading_rad[i:j] - obs.yaw_rad + math.pi, 2.0 * math.pi) - math.pi
+            )
+            cached = self._turn_curve(mu)
+            if cached is None:
+                return self._fallback(obs, "flat prediction not finite on the turn-speed grid")
+            grid, curve, means, stds = cached
+            flat, kb = braking_envelope(
+                theta_pts, path.s_m[i:j] - s, grid, curve, decel, p.envelope_reach_m
+            )
+            theta = float(theta_pts[kb])
+            pred = SpeedPrediction(
+                float(np.interp(theta, grid, curve)),
+                float(np.interp(theta, grid, means)),
+                float(np.interp(theta, grid, stds)),
+            )
+            flat = min(max(flat, 0.0), p.top_speed_mps)
+            why_flat = (
+                f"envelope: turn {math.degrees(theta):.0f} deg {path.s_m[i + kb] - s:.1f} m "
+                f"ahead at mu={mu:g} (a={decel:.2f} m/s^2, horizon {horizon:.1f} m)"
+            )
+            lookahead = horizon
+        else:
+            # Turn scan (eq. 3) up to the look-ahead, then the flat network (V-B-2).
+            j = min(len(path), i + 1 + int(lookahead / path.spacing_m))
+            theta = turn_angle_rad(path.heading_rad[i:j], obs.yaw_rad)
+            pred = self.models.flat_max_speed(mu, theta, self._delta_flat_m)
+            if not _finite(pred.value_mps, pred.std_mps):
+                return self._fallback(obs, f"flat prediction not finite ({pred.value_mps})")
+            flat = min(max(pred.value_mps, 0.0), p.top_speed_mps)
+            why_flat = f"turn {math.degrees(theta):.0f} deg within L={lookahead:g} m at mu={mu:g}"
 
         # Alignment check (eq. 4) against the path from the vehicle to the pursuit goal: the
         # nearest point's heading alone still points along the leg before a corner while the
@@ -252,11 +382,11 @@ class AdaptivePlanner:
         why = (
             f"heading off the path for {p.alignment_ticks - self._aligned_ticks} more tick(s)"
             if held
-            else f"turn {math.degrees(theta):.0f} deg within L={lookahead:g} m at mu={mu:g}"
+            else why_flat
         )
         v, ramp_kind, ramp_value = speed_decision(v, ramp_bounds)
         if ramp_kind is not None:
-            bound, bound_value, why = ramp_kind, ramp_value, why_ramp
+            bound, bound_value, why = ramp_kind, ramp_value, why_ramp.get(ramp_kind, "")
         v = min(max(v, 0.0), p.top_speed_mps)
         w = self._steer(path, i, obs)
         self._previous_mps = v
@@ -293,6 +423,58 @@ class AdaptivePlanner:
             lookahead = float(self.models.lookahead_m(mu))
         return mu, lookahead
 
+    def _mu_and_horizon(self, k: int, i: int, mu: float) -> tuple[float, float, float]:
+        """Returns (lowest mu within the braking horizon, a_brake there, the horizon).
+
+        The horizon is the distance to stop from top speed at a_brake plus the margin (or
+        the sensing range, if longer); a lower mu within it lengthens it, as in Table I.
+        """
+        p = self.params
+        mus = self._mu[k]
+        spacing = self._paths[k].spacing_m
+        decel = horizon = math.nan
+        for _ in range(4):
+            decel = p.brake_safety_factor * float(self.models.braking_decel_mps2(mu))
+            if not (math.isfinite(decel) and decel > 0.0):
+                break
+            horizon = max(
+                p.sensing_range_m, p.top_speed_mps**2 / (2.0 * decel) + p.envelope_reach_m
+            )
+            j = min(len(mus), i + 1 + int(horizon / spacing))
+            mu_ahead = float(mus[i:j].min())
+            if mu_ahead >= mu:
+                break
+            mu = mu_ahead
+        return mu, decel, horizon
+
+    def _turn_curve(
+        self, mu: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """Returns (theta grid, adjusted speed, mean, sigma) of the flat network at (mu, delta),
+        evaluated once per mu and cached; the speed is made non-increasing in theta (a sharper
+        turn never allows more), and is clipped to [0, top speed]."""
+        curve = self._curves.get(mu)
+        if curve is None:
+            step = self.params.envelope_theta_step_rad
+            grid = np.linspace(0.0, math.pi, round(math.pi / step) + 1)
+            reps = max(1, self.params.envelope_curve_repeats)
+            preds = [
+                [self.models.flat_max_speed(mu, float(t), self._delta_flat_m) for _ in range(reps)]
+                for t in grid
+            ]
+            value = np.array([np.mean([q.value_mps for q in row]) for row in preds])
+            if not np.all(np.isfinite(value)):
+                return None  # a broken model: the caller falls back (not cached: asked again)
+            value = np.minimum.accumulate(np.clip(value, 0.0, self.params.top_speed_mps))
+            curve = (
+                grid,
+                value,
+                np.array([np.mean([q.mean_mps for q in row]) for row in preds]),
+                np.array([np.mean([q.std_mps for q in row]) for row in preds]),
+            )
+            self._curves[mu] = curve
+        return curve
+
     def _judge(self, k: int, ramp: RampAhead) -> RampJudgement:
         """Returns the models' verdict on a ramp, asked once per ramp (the terrain is static,
         and a verdict that flickered with the networks' noise would make the plan flicker)."""
@@ -303,21 +485,33 @@ class AdaptivePlanner:
         prob = float(self.models.ramp_traversable(ramp.length_m, ramp.angle_rad, ramp.mu))
         # Not finite: treat as untraversable (never drive onto a ramp on a broken verdict).
         ok = math.isfinite(prob) and prob >= self.params.traversable_probability
-        bound = None
+        bound = upper = None
+        reason = "" if ok else f"traversability p={prob:.2f}"
         if ok:
             if ramp.angle_rad > 0:
                 bound = self.models.uphill_min_speed(ramp.mu, ramp.angle_rad, ramp.length_m)
+                upper = self.models.uphill_max_speed(ramp.mu, ramp.angle_rad, ramp.length_m)
             else:
                 bound = self.models.downhill_max_speed(ramp.mu, ramp.angle_rad, ramp.length_m)
-            if bound.value_mps > self.params.top_speed_mps:
-                # Needs more than the vehicle has: not traversable in practice.
-                ok, bound = False, None
-        judged = RampJudgement(prob, ok, bound)
+            lo = bound.value_mps if ramp.angle_rad > 0 else 0.0
+            hi = upper.value_mps if upper is not None else bound.value_mps
+            if not (math.isfinite(lo) and math.isfinite(hi)):
+                reason = f"bound not finite ({lo}, {hi})"
+            elif lo > self.params.top_speed_mps:
+                reason = f"needs {lo:.2f} m/s, more than the vehicle's top speed"
+            elif lo > hi:
+                # Beyond the paper: the climb's safe band is empty once both bounds carry
+                # their uncertainty; no speed is known to be safe.
+                reason = f"empty safe band: uphill min {lo:.2f} > uphill max {hi:.2f} m/s"
+            if reason:
+                ok = False
+        judged = RampJudgement(prob, ok, bound, upper, reason)
         self._judged[key] = judged
+        band = judged.band_mps()
         self._events.append(
             f"path {self._name(k)} ramp {ramp.index} ({ramp.length_m:g} m at "
             f"{ramp.angle_rad:+.2f} rad, mu={ramp.mu:g}): p={prob:.2f}, "
-            + (f"bound {bound.value_mps:.2f} m/s" if bound else "not traversable")
+            + (f"band {band[0]:.2f}-{band[1]:.2f} m/s" if ok else f"not traversable: {reason}")
         )
         return judged
 
@@ -362,15 +556,14 @@ class AdaptivePlanner:
             self._index_shift = idx
             self._events.append(
                 f"t={obs.time_s:.2f} s: replanned {self._name(old)} -> {self._name(k)} "
-                f"(ramp {ramp.index} of {self._name(old)} not traversable, p="
-                f"{judgement.probability:.2f})"
+                f"(ramp {ramp.index} of {self._name(old)} not traversable: "
+                f"{judgement.reason})"
             )
             return self(obs)
         reason = (
             f"ramp {ramp.index} of path {self._name(old)} ({ramp.length_m:g} m at "
             f"{ramp.angle_rad:+.2f} rad, mu={ramp.mu:g}) not traversable "
-            f"(p={judgement.probability:.2f}) and no other path"
-            + (f" ({'; '.join(tried)})" if tried else "")
+            f"({judgement.reason}) and no other path" + (f" ({'; '.join(tried)})" if tried else "")
         )
         return self._halt(obs, reason)
 

@@ -15,10 +15,10 @@ class SpeedPrediction:
     """One uncertainty-adjusted prediction (section V-D).
 
     `value_mps` is the safe side of the K-sample distribution: mean - k*sigma where
-    over-prediction is unsafe (flat, downhill), mean + k*sigma where under-prediction is
-    unsafe (uphill), clipped to the vehicle's speed range. `in_domain` is False when an input
-    lay outside the training data; then `value_mps` is already made conservative and `note`
-    says which input and how.
+    over-prediction is unsafe (flat, downhill, uphill maximum), mean + k*sigma where
+    under-prediction is unsafe (uphill minimum), clipped to the vehicle's speed range.
+    `in_domain` is False when an input lay outside the training data; then `value_mps` is
+    already made conservative and `note` says which input and how.
     """
 
     value_mps: float
@@ -49,4 +49,12 @@ class SpeedModels(Protocol):
 
     def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         """Returns the minimum safe speed up the ramp (angle_rad > 0)."""
+        ...
+
+    def uphill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        """Returns the maximum safe speed up the ramp (angle_rad > 0; faster flips)."""
+        ...
+
+    def braking_decel_mps2(self, mu: float) -> float:
+        """Returns the deceleration measured when stopping from top speed on `mu` (v^2 / 2 d)."""
         ...

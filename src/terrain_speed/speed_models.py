@@ -1,6 +1,7 @@
 """The learned speed models at run time: model files, numpy inference, K-sample uncertainty.
 
-Four small networks (sections V-B-2, V-C-2, V-C-3), each a single tanh hidden layer:
+Five small networks (sections V-B-2, V-C-2, V-C-3; `uphill_max` goes beyond the paper), each a
+single tanh hidden layer:
 
 | network        | inputs (raw units)                  | output                              |
 |----------------|-------------------------------------|-------------------------------------|
@@ -8,12 +9,17 @@ Four small networks (sections V-B-2, V-C-2, V-C-3), each a single tanh hidden la
 | traversability | length_m, angle_rad (signed), mu    | probability the ramp can be crossed |
 | downhill       | mu, angle_rad (magnitude), length_m | max safe speed down the ramp, m/s   |
 | uphill         | mu, angle_rad (magnitude), length_m | min safe speed up the ramp, m/s     |
+| uphill_max     | mu, angle_rad (magnitude), length_m | max safe speed up the ramp, m/s     |
+
+`uphill_max` exists because the measured ramp labels show that steep climbs have an upper safe
+speed too (1 m at +0.6 rad on mu = 1: safe 0.1-1.6 m/s, flips from 1.7 m/s), which the paper's
+speed decision block, raising speed only to the uphill minimum, does not guard against.
 
 Features: mu enters as log10(mu) (friction spans 0.009..1, two decades, and the safe speed
 changes most at the slippery end); features are then standardised with the training mean/std.
 Uncertainty (section V-D): the input is copied K times, Gaussian noise of the trained level
 (in standardised units) is added, the network runs once on the (K, 3) batch, and the safe side
-is mean - m*sigma (flat, downhill) or mean + m*sigma (uphill).
+is mean - m*sigma (flat, downhill, uphill_max) or mean + m*sigma (uphill).
 
 This module is numpy only: it never imports JAX (a robot loads weights and runs in
 microseconds). `train` writes the files with `save_network`; `LearnedSpeedModels` reads them.
@@ -36,14 +42,16 @@ import numpy as np
 
 from terrain_speed.speed_interface import SpeedPrediction
 
-FORMAT_VERSION = 1
-NETWORK_NAMES = ("flat", "traversability", "downhill", "uphill")
+# 2: the model set gained `uphill_max` (version 1 sets have four networks; retrain them).
+FORMAT_VERSION = 2
+NETWORK_NAMES = ("flat", "traversability", "downhill", "uphill", "uphill_max")
 # The inputs each network must take, in order (a model file with others is rejected).
 NETWORK_INPUTS: dict[str, tuple[str, ...]] = {
     "flat": ("mu", "turn_rad", "delta_m"),
     "traversability": ("length_m", "angle_rad", "mu"),
     "downhill": ("mu", "angle_rad", "length_m"),
     "uphill": ("mu", "angle_rad", "length_m"),
+    "uphill_max": ("mu", "angle_rad", "length_m"),
 }
 # Feature transforms per input (mu in log space: it spans two decades); the fast path needs them.
 NETWORK_TRANSFORMS: dict[str, tuple[str, ...]] = {
@@ -51,6 +59,7 @@ NETWORK_TRANSFORMS: dict[str, tuple[str, ...]] = {
     "traversability": ("identity", "identity", "log10"),
     "downhill": ("log10", "abs", "identity"),
     "uphill": ("log10", "abs", "identity"),
+    "uphill_max": ("log10", "abs", "identity"),
 }
 # The trained box each network must record (raw units; "angle_rad_abs" is |angle_rad|).
 NETWORK_DOMAIN_KEYS: dict[str, tuple[str, ...]] = {
@@ -58,6 +67,7 @@ NETWORK_DOMAIN_KEYS: dict[str, tuple[str, ...]] = {
     "traversability": ("length_m", "angle_rad_abs", "mu"),
     "downhill": ("mu", "angle_rad_abs", "length_m"),
     "uphill": ("mu", "angle_rad_abs", "length_m"),
+    "uphill_max": ("mu", "angle_rad_abs", "length_m"),
 }
 OUTPUTS = ("speed", "probability")
 WEIGHT_NAMES = ("w1", "b1", "w2", "b2")
@@ -353,6 +363,10 @@ class LookaheadTable:
     mu_max: tuple[float, ...]  # math.inf for the open top bin
     lookahead_m: tuple[float, ...]
     rule: str
+    # The measured stopping distances behind the table: (mu, distance) ascending in mu, from
+    # `stop_speed_mps` (the "stopping" list and "speed_mps" of lookahead.json).
+    stopping: tuple[tuple[float, float], ...] = ()
+    stop_speed_mps: float = 2.0
 
     def lookahead_m_at(self, mu: float) -> float:
         """Returns the look-ahead of the bin holding `mu` (outside every bin: the nearest end)."""
@@ -360,6 +374,26 @@ class LookaheadTable:
             if mu >= lo:
                 return d
         return self.lookahead_m[-1]  # below every bin: the most slippery bin's (longest) distance
+
+    def stopping_distance_m_at(self, mu: float) -> float:
+        """Returns the stopping distance from `stop_speed_mps` at `mu`, log-log interpolated.
+
+        Outside the measured mus the nearest end's distance is used, scaled as 1/mu below the
+        lowest (d = v^2 / (2 mu g) for a sliding stop): never shorter than measured.
+        """
+        if not self.stopping:
+            raise ModelFileError("lookahead.json: stopping: no measured stopping distances")
+        mus = [m for m, _ in self.stopping]
+        ds = [d for _, d in self.stopping]
+        if mu <= mus[0]:
+            return ds[0] * mus[0] / mu
+        if mu >= mus[-1]:
+            return ds[-1]
+        return float(10 ** np.interp(math.log10(mu), np.log10(mus), np.log10(ds)))
+
+    def braking_decel_mps2_at(self, mu: float) -> float:
+        """Returns the mean deceleration of a stop from `stop_speed_mps`: v^2 / (2 d_stop)."""
+        return self.stop_speed_mps**2 / (2.0 * self.stopping_distance_m_at(mu))
 
 
 def load_lookahead(path: Path, expected_sha256: str | None = None) -> LookaheadTable:
@@ -379,9 +413,13 @@ def load_lookahead(path: Path, expected_sha256: str | None = None) -> LookaheadT
             mu_max=tuple(math.inf if b["mu_max"] is None else float(b["mu_max"]) for b in bins),
             lookahead_m=tuple(float(b["lookahead_m"]) for b in bins),
             rule=str(obj.get("rule", "")),
+            stopping=tuple(sorted((float(m), float(d)) for m, d in obj.get("stopping", []))),
+            stop_speed_mps=float(obj.get("speed_mps", 2.0)),
         )
     except (json.JSONDecodeError, KeyError, TypeError, ValueError) as err:
         raise ModelFileError(f"{path}: bins: unreadable look-ahead table: {err!r}") from None
+    if not all(m > 0 and d > 0 and math.isfinite(m + d) for m, d in table.stopping):
+        raise ModelFileError(f"{path}: stopping: every (mu, distance) must be positive and finite")
     if not table.lookahead_m or not all(d > 0 and math.isfinite(d) for d in table.lookahead_m):
         raise ModelFileError(f"{path}: bins: need at least one bin with a positive lookahead_m")
     return table
@@ -440,6 +478,23 @@ class _Sampler:
         return self.out_mid + self.out_half * m, self.out_half * math.sqrt(var)
 
 
+def _check_set_version(models_dir: Path) -> None:
+    """Rejects a model set written by another format version with one clear line."""
+    flat = models_dir / "flat.json"
+    if not flat.exists():
+        return  # the per-file checks name what is missing
+    try:
+        version = json.loads(flat.read_text()).get("format_version")
+    except (json.JSONDecodeError, UnicodeDecodeError, AttributeError):
+        return  # the per-file checks report the corrupt file
+    if version == 1:
+        raise ModelFileError(
+            f"{models_dir}: format_version: 1 (a four-network set without uphill_max); this "
+            f"code reads {FORMAT_VERSION}: retrain with `terrain-speed train LABELS_DIR --out "
+            f"{models_dir}`"
+        )
+
+
 def _check_finite(where: str, **values: float) -> None:
     for k, v in values.items():
         if not math.isfinite(v):
@@ -447,7 +502,7 @@ def _check_finite(where: str, **values: float) -> None:
 
 
 class LearnedSpeedModels:
-    """The four networks and the look-ahead table behind the `SpeedModels` protocol.
+    """The five networks and the look-ahead table behind the `SpeedModels` protocol.
 
     Out-of-domain rule (inputs outside the box the network was trained on, per input):
     - on the easier side (more friction, a gentler turn, more allowed deviation, a shorter or
@@ -457,7 +512,8 @@ class LearnedSpeedModels:
       mu and scales the speed by sqrt(mu / mu_min) (cornering speed ~ sqrt(mu g r)); a turn
       sharper than trained or a delta tighter than trained gives the slowest trained speed;
       a ramp longer, steeper or more slippery than trained is not traversable (0.0), its
-      downhill bound is the slowest trained speed and its uphill bound the fastest.
+      downhill and uphill maximum are the slowest trained speed and its uphill minimum the
+      fastest.
     Either way the prediction has `in_domain=False` and a `note` naming the input.
     Turn angles are taken by magnitude (the vehicle is symmetric); ramp bounds take the angle's
     magnitude (the network's direction is fixed by which method is called).
@@ -492,10 +548,11 @@ class LearnedSpeedModels:
     def load(
         cls, models_dir: Path | None = None, settings: UncertaintySettings | None = None
     ) -> LearnedSpeedModels:
-        """Loads and cross-checks the four model files and the look-ahead table of a directory."""
+        """Loads and cross-checks the five model files and the look-ahead table of a directory."""
         models_dir = Path(models_dir) if models_dir is not None else DEFAULT_MODELS_DIR
         if not models_dir.is_dir():
             raise ModelFileError(f"{models_dir}: (directory): no such directory")
+        _check_set_version(models_dir)
         networks = {n: _network_from_files(models_dir, n) for n in NETWORK_NAMES}
         problems = []
         first = networks[NETWORK_NAMES[0]].metadata.get("labels_sha256")
@@ -583,6 +640,17 @@ class LearnedSpeedModels:
     def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         """Returns mean + m*sigma of the uphill network's min safe speed (V-C-3, V-D)."""
         return self._ramp_bound("uphill", mu, angle_rad, length_m, +1.0)
+
+    def uphill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        """Returns mean - m*sigma of the uphill_max network's max safe speed up the ramp (V-D)."""
+        return self._ramp_bound("uphill_max", mu, angle_rad, length_m, -1.0)
+
+    def braking_decel_mps2(self, mu: float) -> float:
+        """Returns the measured stopping deceleration at `mu` (v^2 / 2 d_stop, lookahead.json)."""
+        _check_finite("braking_decel_mps2", mu=mu)
+        if mu <= 0:
+            raise ValueError(f"braking_decel_mps2: mu={mu} must be > 0")
+        return self.lookahead.braking_decel_mps2_at(mu)
 
     # --- helpers -----------------------------------------------------------------------------
 

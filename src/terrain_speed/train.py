@@ -1,11 +1,12 @@
-"""Training the four speed networks with JAX + Optax + Equinox (sections V-B-2, V-C-2/3, V-D).
+"""Training the five speed networks with JAX + Optax + Equinox (sections V-B-2, V-C-2/3, V-D).
 
 Each network is one tanh hidden layer, trained full-batch with Adam on a cosine schedule.
 Gaussian noise of `input_noise_std` (standardised feature units) is added to the inputs at
 every step (section V-D), as it is at prediction time. The speed networks squash their output
 into their speed range with a scaled sigmoid and learn with an asymmetric MSE: a squared error
 on the unsafe side (over-prediction for flat and downhill, under-prediction for uphill) counts
-`unsafe_error_weight` times. Traversability learns with binary cross-entropy.
+`unsafe_error_weight` times. `uphill_max` (the climb's upper bound) goes beyond the
+paper. Traversability learns with binary cross-entropy.
 
 Deterministic: one PRNG key per network from (seed, network name) drives the initial weights
 and the noise, so the same labels and seed give bit-identical model files.
@@ -81,8 +82,17 @@ SPECS: dict[str, NetworkSpec] = {
         "uphill", "min_safe_speed_mps", ("1", "rad", "m"), 10, "speed", (0.1, 2.0), "under",
         "min safe speed up a traversable ramp (section V-C-3)",
     ),
+    # Beyond the paper: steep climbs flip above a speed too (1 m at +0.6 rad, mu = 1: safe
+    # 0.1-1.6 m/s), so the climb gets an upper bound like the descent's.
+    "uphill_max": NetworkSpec(
+        "uphill_max", "max_safe_speed_mps", ("1", "rad", "m"), 10, "speed", (0.1, 2.0), "over",
+        "max safe speed up a traversable ramp (beyond the paper: steep climbs flip when fast)",
+    ),
 }  # fmt: skip
 
+
+# Which ramp rows a ramp-bound network learns from: descents (-1) or climbs (+1).
+RAMP_SIGN = {"downhill": -1.0, "uphill": 1.0, "uphill_max": 1.0}
 
 # The scaled sigmoid of a speed network reaches this far beyond its clip range, so a label at
 # the slowest (or fastest) tested speed is reachable rather than only approached.
@@ -99,7 +109,7 @@ def sigmoid_range(spec: NetworkSpec) -> tuple[float, float]:
 
 @dataclasses.dataclass(frozen=True)
 class TrainSettings:
-    """Training settings shared by the four networks (saved in every model file)."""
+    """Training settings shared by the five networks (saved in every model file)."""
 
     seed: int = 0
     steps: int = 4000  # full-batch Adam steps per network
@@ -208,7 +218,7 @@ def network_data(name: str, labels: Labels) -> tuple[np.ndarray, np.ndarray]:
     if name == "traversability":
         x = np.stack([r["length_m"], r["angle_rad"], r["mu"]], axis=1)
         return x.astype(np.float64), r["traversable"].astype(np.float64)
-    sign = -1.0 if name == "downhill" else 1.0
+    sign = RAMP_SIGN[name]
     keep = (np.sign(r["angle_rad"]) == sign) & r["traversable"].astype(bool)
     keep &= np.isfinite(r[spec.target])
     x = np.stack([r["mu"][keep], r["angle_rad"][keep], r["length_m"][keep]], axis=1)
@@ -476,7 +486,7 @@ def train_network(name: str, labels: Labels, settings: TrainSettings) -> Trained
 def train_all(
     labels_dir: Path, models_dir: Path, settings: TrainSettings | None = None
 ) -> dict[str, TrainedNetwork]:
-    """Trains the four networks on a labels directory and writes the model set to `models_dir`."""
+    """Trains the five networks on a labels directory and writes the model set to `models_dir`."""
     settings = settings or TrainSettings()
     labels = load_labels(labels_dir)
     trained = {name: train_network(name, labels, settings) for name in sm.NETWORK_NAMES}

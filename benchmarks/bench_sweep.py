@@ -4,11 +4,12 @@
     the wall time against the 3-minute target (issue 3, section 6).
 (b) In this one process, for a sample of seed trials: the physics steps per second of the
     sweep's own trial code (`sweep.run_one`: model build, control loop, verdicts) against
-    `mujoco.mj_step(model, data, n)` on the same trial's model for the same number of steps,
-    interleaved trial by trial so background load hits both alike. Target: >= 85 %.
+    raw `mujoco.mj_step` replaying the same trial's own wheel commands open-loop on its own
+    model (benchmarks/replay.py: same trajectory, same solver work), interleaved trial by
+    trial so background load hits both alike. Target: >= 85 %.
 
     .venv/bin/python benchmarks/bench_sweep.py            # both (a few minutes)
-    .venv/bin/python benchmarks/bench_sweep.py --skip-seed  # (b) only (~20 s)
+    .venv/bin/python benchmarks/bench_sweep.py --skip-seed  # (b) only (~1-2 min)
 """
 
 from __future__ import annotations
@@ -20,11 +21,12 @@ import time
 from pathlib import Path
 
 import mujoco
+from replay import replay_steps_per_s
 
-from terrain_speed.sim import Simulation
-from terrain_speed.sweep import SWEEP_LOOP, SweepSettings, load_grid, run_one, run_sweep
+from terrain_speed.baselines import ConstantSpeed
+from terrain_speed.sim import LoopParams, Simulation
+from terrain_speed.sweep import SweepSettings, load_grid, run_one, run_sweep
 from terrain_speed.trials import FlatTrial, RampTrial
-from terrain_speed.vehicle import wheel_speeds_radps
 
 TARGET_WALL_S = 180.0
 TARGET_RATIO = 0.85
@@ -43,28 +45,35 @@ def seed_wall_time(workers: int) -> dict[str, float]:
     return times
 
 
-def raw_steps_per_s(kind: str, inputs: dict[str, float], steps: int) -> float:
-    """Returns mj_step rate on the trial's own model, wheels at the commanded speed."""
+def raw_steps_per_s(kind: str, inputs: dict[str, float]) -> float:
+    """Returns the mj_step rate of an open-loop replay of the trial's own trajectory."""
     if kind == "flat":
-        course = FlatTrial(inputs["turn_rad"], inputs["mu"], inputs["speed_mps"]).course()
+        trial: FlatTrial | RampTrial = FlatTrial(
+            inputs["turn_rad"], inputs["mu"], inputs["speed_mps"]
+        )
+        loop = LoopParams(record_traces=True)
     else:
-        trial = RampTrial(inputs["length_m"], inputs["angle_rad"], inputs["mu"], 0.0)
-        course = trial.course()
-    sim = Simulation(course, loop=SWEEP_LOOP)
-    sim.reset(inputs["speed_mps"])
-    wl, wr = wheel_speeds_radps(inputs["speed_mps"], 0.0, sim.vehicle)
-    sim.data.ctrl[:] = [wl, wr, wl, wr]
-    t0 = time.perf_counter()
-    mujoco.mj_step(sim.model, sim.data, steps)
-    return steps / (time.perf_counter() - t0)
+        trial = RampTrial(
+            inputs["length_m"], inputs["angle_rad"], inputs["mu"], inputs["speed_mps"]
+        )
+        loop = LoopParams(record_traces=True, stall_window_s=trial.stall_window_s)
+    sim = Simulation(trial.course(), loop=loop)
+    traced = sim.run(ConstantSpeed(trial.speed_mps), initial_speed_mps=trial.speed_mps)
+    return replay_steps_per_s(sim, traced, trial.speed_mps)
 
 
 def throughput(sample_every: int) -> None:
     """Prints sweep vs raw steps/s over a sample of the seed trials."""
     ratios, sweep_total, raw_total, steps_total = [], 0.0, 0.0, 0
     for kind in ("flat", "ramp"):
-        trials = load_grid(kind, preset="seed").trials()[::sample_every]
         grid = load_grid(kind, preset="seed")
+        # Every n-th course with all its speeds, in grid order: a worker's batch runs one
+        # course's speeds back to back (and reuses its built model).
+        courses: dict[tuple[tuple[str, float], ...], list[dict[str, float]]] = {}
+        for t in grid.trials():
+            key = tuple((k, v) for k, v in t.items() if k != "speed_mps")
+            courses.setdefault(key, []).append(t)
+        trials = [t for group in list(courses.values())[::sample_every] for t in group]
         for inputs in trials:
             t0 = time.perf_counter()
             row = run_one(kind, inputs, grid)  # everything a sweep worker does per trial
@@ -72,7 +81,7 @@ def throughput(sample_every: int) -> None:
             steps = int(row["sim_steps"])
             if steps == 0:
                 continue
-            raw = raw_steps_per_s(kind, inputs, steps)
+            raw = raw_steps_per_s(kind, inputs)
             ratios.append((steps / sweep_s) / raw)
             sweep_total += sweep_s
             raw_total += steps / raw
@@ -94,7 +103,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--skip-seed", action="store_true", help="only the throughput ratio")
-    ap.add_argument("--sample-every", type=int, default=37, help="every n-th seed trial in (b)")
+    ap.add_argument("--sample-every", type=int, default=8, help="every n-th seed course in (b)")
     args = ap.parse_args()
     print(f"(b) per-worker throughput vs raw mj_step (mujoco {mujoco.__version__})")
     throughput(args.sample_every)

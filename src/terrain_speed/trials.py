@@ -9,6 +9,7 @@ maximum deviation, so one run can be judged against any delta up to the run's ow
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 from terrain_speed.baselines import ConstantSpeed
@@ -96,6 +97,22 @@ class RampTrial:
         )
 
 
+@functools.lru_cache(maxsize=8)
+def _simulation(
+    trial: FlatTrial | RampTrial,
+    vehicle: VehicleParams | None,
+    physics: PhysicsParams | None,
+    loop: LoopParams | None,
+) -> Simulation:
+    """Returns the simulation of a trial's course, built once for all its speeds.
+
+    A sweep runs every speed of one course back to back; building the MuJoCo model is a few
+    milliseconds, a tenth of a short ramp trial. `Simulation.run` resets the data fully, so a
+    reused simulation gives exactly what a fresh one would (tests/test_trials.py).
+    """
+    return Simulation(trial.course(), vehicle, physics, loop)
+
+
 def run_trial(
     trial: FlatTrial | RampTrial,
     vehicle: VehicleParams | None = None,
@@ -105,7 +122,7 @@ def run_trial(
     """Runs one trial at its constant commanded speed and returns the outcome."""
     if loop is None and isinstance(trial, RampTrial):
         loop = LoopParams(stall_window_s=trial.stall_window_s)
-    sim = Simulation(trial.course(), vehicle, physics, loop)
+    sim = _simulation(dataclasses.replace(trial, speed_mps=0.0), vehicle, physics, loop)
     return sim.run(ConstantSpeed(trial.speed_mps), initial_speed_mps=trial.speed_mps)
 
 

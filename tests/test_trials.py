@@ -1,0 +1,38 @@
+"""Trial set-ups: courses as the paper describes them, and reuse of built simulations."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from terrain_speed.baselines import ConstantSpeed
+from terrain_speed.sim import LoopParams, Simulation
+from terrain_speed.trials import FlatTrial, RampTrial, run_trial
+
+
+def test_flat_trial_course_is_leg_turn_leg():
+    course = FlatTrial(math.radians(90), 0.5, 1.0).course()
+    wp = course.paths[0].waypoints_m
+    assert np.allclose(wp, [[0.0, 0.0], [15.0, 0.0], [15.0, 15.0]])
+    assert not course.spec.walls and course.deviation_m == 4.0
+
+
+def test_descending_ramp_trial_starts_raised_and_ends_on_the_ground():
+    trial = RampTrial(1.0, -0.6, 0.5, 1.0)
+    elev = trial.course().paths[0].elevation
+    assert elev.at(0.0) == math.sin(0.6)
+    assert abs(float(elev.at(100.0))) < 1e-12
+
+
+def test_a_reused_simulation_gives_what_a_fresh_one_gives():
+    loop = LoopParams(record_traces=False)
+    slow, fast = FlatTrial(math.radians(60), 0.09, 0.4), FlatTrial(math.radians(60), 0.09, 1.6)
+    # Through the cache: the same built model runs the slow, the fast, then the slow again.
+    first = run_trial(slow, loop=loop).metrics()
+    run_trial(fast, loop=loop)
+    again = run_trial(slow, loop=loop).metrics()
+    fresh = Simulation(slow.course(), loop=loop).run(ConstantSpeed(0.4), initial_speed_mps=0.4)
+    keys = [k for k in first if k != "wall_time_s"]
+    assert [first[k] for k in keys] == [again[k] for k in keys]
+    assert [first[k] for k in keys] == [fresh.metrics()[k] for k in keys]

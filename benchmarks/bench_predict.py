@@ -3,7 +3,7 @@
 (a) Median latency of one call of each `LearnedSpeedModels` method on the shipped models, over
     varied in-domain inputs: timed in blocks of 1000 calls, median over blocks. This part runs
     before anything imports JAX, and checks that nothing did. Target: <= 30 us (issue 4, s. 5).
-(b) Wall time of training all four networks (`train.train_all`, JIT compilation included,
+(b) Wall time of training all five networks (`train.train_all`, JIT compilation included,
     fresh process) on a labels directory. Target: <= 60 s.
 
     .venv/bin/python benchmarks/bench_predict.py [--labels out/data/seed/labels]
@@ -61,6 +61,7 @@ def bench_predict() -> dict[str, float]:
         "flat_max_speed": median_call_us(m.flat_max_speed, flat),
         "downhill_max_speed": median_call_us(m.downhill_max_speed, down),
         "uphill_min_speed": median_call_us(m.uphill_min_speed, ramp),
+        "uphill_max_speed": median_call_us(m.uphill_max_speed, ramp),
         "ramp_traversable": median_call_us(m.ramp_traversable, trav),
     }
     assert "jax" not in sys.modules, "the runtime imported jax"
@@ -68,7 +69,7 @@ def bench_predict() -> dict[str, float]:
 
 
 def bench_train(labels_dir: Path | None) -> tuple[float, str]:
-    """Returns (wall seconds to train all four networks, which labels)."""
+    """Returns (wall seconds to train all five networks, which labels)."""
     from terrain_speed import train  # imports JAX: after the numpy-only part
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -94,7 +95,7 @@ def main() -> None:
         return
     wall_s, which = bench_train(args.labels)
     verdict = "ok" if wall_s <= TARGET_TRAIN_S else "OVER TARGET"
-    print(f"(b) training all four networks on {which}: {wall_s:.1f} s (JIT included)")
+    print(f"(b) training all five networks on {which}: {wall_s:.1f} s (JIT included)")
     print(f"    target <= {TARGET_TRAIN_S:g} s  {verdict}")
 
 

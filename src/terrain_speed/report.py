@@ -212,6 +212,32 @@ def save_speed_before_turn(path: Path, result: RunResult, title: str) -> None:
     _save(fig, path)
 
 
+def save_speed_profiles(
+    path: Path, panels: Sequence[tuple[str, Sequence[tuple[str, RunResult]]]], title: str
+) -> None:
+    """Writes commanded speed against distance along the path, one panel per case with one
+    line per run (Fig. 13: the same course with a tight and a loose delta)."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 3.6), squeeze=False)
+    for ax, (panel_title, runs) in zip(axes[0], panels, strict=True):
+        for label, result in runs:
+            tr = result.traces
+            mean = result.mean_speed_mps
+            ax.plot(
+                tr["progress_m"],
+                tr["cmd_speed_mps"],
+                lw=1.2,
+                label=f"{label}: {result.time_s:.1f} s, mean {mean:.2f} m/s",
+            )
+        ax.set_title(panel_title, fontsize=10)
+        ax.set_xlabel("distance along the path (m)")
+        ax.set_ylabel("commanded speed (m/s)")
+        ax.set_ylim(0.0, 2.1)
+        ax.legend(loc="lower right", fontsize=8)
+    fig.suptitle(title)
+    _save(fig, path)
+
+
 def _save(fig: Any, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
@@ -272,7 +298,8 @@ def write_report(
         f = out_dir / "fig12_replanning.png"
         save_speed_maps(f, [p for p in p12 if p], "Fig. 12: replanning (red star: path switch)")
         files.append(f)
-    # Fig. 13: delta = 1 m (walls) vs 3 m (open) at mu = 0.09.
+    # Fig. 13: delta = 1 m (walls) vs 3 m (open): the course as maps at mu = 0.09 (the
+    # paper's case), and the commanded speed along the path on each slippery floor.
     p13 = [
         panel(0.09, "walls", "adaptive", "delta = 1 m (walls)"),
         panel(0.09, "open", "adaptive", "delta = 3 m (open)"),
@@ -280,5 +307,20 @@ def write_report(
     if all(p13):
         f = out_dir / "fig13_delta1_vs_3.png"
         save_speed_maps(f, [p for p in p13 if p], "Fig. 13: delta = 1 m vs 3 m, mu = 0.09")
+        files.append(f)
+    profiles = []
+    for mu in (0.09, 0.05, 0.009):
+        runs = [
+            (label, c.result)
+            for label, variant in (("delta 1 m", "walls"), ("delta 3 m", "open"))
+            if (c := _find(cells, mu, variant, "adaptive")) is not None
+            and c.result is not None
+            and c.result.traces
+        ]
+        if len(runs) == 2:
+            profiles.append((f"mu = {mu:g}", runs))
+    if profiles:
+        f = out_dir / "fig13_delta1_vs_3_profiles.png"
+        save_speed_profiles(f, profiles, "Fig. 13: commanded speed with delta = 1 m vs 3 m")
         files.append(f)
     return files

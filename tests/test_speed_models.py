@@ -142,7 +142,8 @@ def test_out_of_domain_ramps_are_conservative_and_reported(models: LearnedSpeedM
     long_m = box["length_m"][1] * 2
     steep = box["angle_rad_abs"][1] + 0.2
     slippery = models.networks["uphill"].domain["mu"][0] / 3
-    for length, angle, mu in ((long_m, 0.5, 1.0), (1.0, steep, 1.0), (1.0, 0.5, slippery)):
+    # 0.5 rad on mu 0.6: tan 0.55 > 0.8 * 0.6, friction alone cannot hold the vehicle there.
+    for length, angle, mu in ((long_m, 0.5, 0.6), (1.0, steep, 1.0), (1.0, 0.5, slippery)):
         assert models.ramp_traversable(length, angle, mu) == 0.0
         assert models.ramp_traversable(length, -angle, mu) == 0.0
         down = models.downhill_max_speed(mu, -angle, length)
@@ -153,6 +154,18 @@ def test_out_of_domain_ramps_are_conservative_and_reported(models: LearnedSpeedM
     short = models.uphill_min_speed(1.0, 0.5, 0.1)  # easier side: clamped to the shortest trained
     assert not short.in_domain and "clamped" in short.note
     assert 0.0 <= models.ramp_traversable(1.0, 0.5, 1.0) <= 1.0
+
+
+def test_a_long_ramp_that_friction_holds_is_judged_at_the_longest_trained() -> None:
+    ref, ood = LearnedSpeedModels.load(), LearnedSpeedModels.load()  # same noise draws
+    l_hi = ref.networks["traversability"].domain["length_m"][1]
+    for angle, mu in ((0.5, 1.0), (-0.45, 0.9)):  # tan 0.55 <= 0.8; tan 0.48 <= 0.72
+        assert ood.ramp_traversable(2 * l_hi, angle, mu) == ref.ramp_traversable(l_hi, angle, mu)
+    up = ood.uphill_min_speed(1.0, 0.5, 2 * l_hi)
+    assert not up.in_domain and "friction holds" in up.note
+    assert up.value_mps == ref.uphill_min_speed(1.0, 0.5, l_hi).value_mps
+    # A gentle long climb (below the trained angles too) is clamped on both inputs, not refused.
+    assert ood.ramp_traversable(4.0, 0.11, 0.64) == ref.ramp_traversable(l_hi, 0.4, 0.64) > 0.5
 
 
 def test_bad_inputs_raise(models: LearnedSpeedModels) -> None:

@@ -31,6 +31,9 @@ replanning             an untraversable ramp ahead: switch to the next path by p
                        short of the ramp and set `halted` with the reason
 fallback               a non-finite observation or model output: command a stop this tick,
                        record why, and halt for good if it lasts `fallback_halt_s`
+beyond the paper       a climb's minimum has an energy floor and must fit the turns around
+                       it (else untraversable); a stale pose (`pose_age_s`) caps the speed,
+                       down to a stop, except on a ramp; a hold by eq. 4 at rest creeps
 =====================  ===================================================================
 
 `decision_trace()` returns, per tick, the inputs, the prediction and its sigma, the active
@@ -59,6 +62,8 @@ BOUND_UPHILL_MAX = "uphill_max"  # lowered to the uphill maximum of a climb ahea
 BOUND_DOWNHILL = "downhill_max"  # lowered to the downhill maximum of a ramp ahead
 BOUND_HALT = "halt"  # stopping for good (no traversable path, or a lasting fault)
 BOUND_FALLBACK = "fallback"  # stopping this tick: an input or a prediction was not finite
+GRAVITY_MPS2 = 9.81
+BOUND_STALE = "stale_pose"  # slowed (or stopped) because the pose is old (odometry dropout)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -104,6 +109,26 @@ class PlannerParams:
     # non-increasing, which would carry every low draw to all sharper turns.
     envelope_curve_repeats: int = 8
     control_dt_s: float = 0.02  # the loop's tick (50 Hz), for counting fallback time
+    # Stale odometry (an observation's `pose_age_s`, see faults.py): on a pose older than
+    # `pose_stale_after_s` the vehicle is up to v * age further along than it believes (and
+    # steers on an old heading), so the speed is capped at top * (1 - age / pose_stop_age_s):
+    # a 0.25 s old pose halves it, and at 0.5 s old it stops until a fresh pose arrives, so
+    # the distance driven blind stays under top * stop_age / 2 = 0.5 m, the envelope margin.
+    # Beyond the paper: a climb steeper than friction can hold (tan a > mu) is carried by the
+    # speed it enters with: 1/2 v^2 >= g L (sin a - mu cos a) (energy, traction mu N working
+    # over the slope). The ramp labels' slowest successful climbs need up to 1.63 times that
+    # energy (losses: slip, weight transfer; out/data/seed labels, mu 0.5, 0.5 rad, 2.5 m), so
+    # the uphill minimum is never taken below sqrt(factor * 2 g L (sin a - mu cos a)). Between
+    # the labels' coarse mu grid (0.09, 0.5, 1) the network's minimum fell under it: a 0.82 m
+    # 0.53 rad climb on mu 0.44 rated 1.36 m/s stalled, where the energy asks 1.44 (x1.7: 1.88).
+    climb_energy_factor: float = 1.7
+    # Eq. (4) holds a faster speed until the heading fits the path up to the pursuit goal;
+    # held (near) rest inside a corner that can never happen, so after this long held the
+    # vehicle creeps at the flat network's slowest speed (or the flat speed, if lower).
+    alignment_hold_max_s: float = 1.0
+    alignment_creep_mps: float = 0.2
+    pose_stale_after_s: float = 0.03  # one 50 Hz tick of age plus slack: still fresh
+    pose_stop_age_s: float = 0.5
     pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
 
     @property
@@ -227,6 +252,13 @@ def envelope_bound_mps(
     return math.sqrt(bound_mps * bound_mps + 2.0 * decel_mps2 * max(ahead_m - margin_m, 0.0))
 
 
+def climb_energy_speed_mps(angle_rad: float, mu: float, length_m: float, factor: float) -> float:
+    """Returns sqrt(factor * 2 g L (sin a - mu cos a)): the entry speed whose kinetic energy
+    covers what traction cannot lift up the slope (0 where friction holds the vehicle)."""
+    deficit = GRAVITY_MPS2 * (math.sin(angle_rad) - mu * math.cos(angle_rad))
+    return math.sqrt(factor * 2.0 * deficit * length_m) if deficit > 0.0 else 0.0
+
+
 def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
@@ -248,6 +280,11 @@ class AdaptivePlanner:
         """Senses every path's friction and ramps, and starts on the shortest path."""
         self._course = course
         self._paths = paths
+        # Same run, same answers: restart the networks' noise (an optional SpeedModels method),
+        # so a run does not depend on the queries of the runs before it in this process.
+        reseed = getattr(self.models, "reseed", None)
+        if callable(reseed):
+            reseed()
         self._priority = course.by_priority()
         self.active_path = self._priority[0]
         self.halted = None
@@ -263,6 +300,7 @@ class AdaptivePlanner:
         self._curves: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
         self._rejected: set[int] = set()
         self._aligned_ticks = 0
+        self._held_ticks = 0
         self._previous_mps = 0.0
         self._fault_ticks = 0
         self._index_shift = -1  # set on a path switch: the loop's index refers to the old path
@@ -378,21 +416,49 @@ class AdaptivePlanner:
             self._aligned_ticks = 0
         v, held = alignment_gate(flat, self._previous_mps, self._aligned_ticks, p.alignment_ticks)
         bound = BOUND_HOLD if held else BOUND_FLAT
-        bound_value = v
         why = (
             f"heading off the path for {p.alignment_ticks - self._aligned_ticks} more tick(s)"
             if held
             else why_flat
         )
+        self._held_ticks = self._held_ticks + 1 if held else 0
+        creep = min(flat, p.alignment_creep_mps)
+        if held and v < creep and self._held_ticks * p.control_dt_s >= p.alignment_hold_max_s:
+            # Held at (near) rest inside a corner no heading fits the path up to the pursuit
+            # goal, so eq. (4) cannot pass until the vehicle moves: creep so pursuit turns it.
+            v = creep
+            why += f"; held {self._held_ticks * p.control_dt_s:.1f} s: creeping at {v:.2f} m/s"
+        bound_value = v
         v, ramp_kind, ramp_value = speed_decision(v, ramp_bounds)
         if ramp_kind is not None:
             bound, bound_value, why = ramp_kind, ramp_value, why_ramp.get(ramp_kind, "")
+        age = float(getattr(obs, "pose_age_s", 0.0))
+        if age > p.pose_stale_after_s and self._near_ramp(path_k, s, obs.speed_mps * age):
+            why += f"; pose {age:.2f} s old but on a ramp: its band kept (no stop on a slope)"
+        elif age > p.pose_stale_after_s:
+            cap = p.top_speed_mps * max(0.0, 1.0 - age / p.pose_stop_age_s)
+            if v > cap:
+                v, bound, bound_value = cap, BOUND_STALE, cap
+                why = (
+                    f"pose {age:.2f} s old: capped at {cap:.2f} m/s"
+                    if cap > 0.0
+                    else f"pose {age:.2f} s old (>= {p.pose_stop_age_s:g} s): stop until fresh"
+                )
         v = min(max(v, 0.0), p.top_speed_mps)
         w = self._steer(path, i, obs)
         self._previous_mps = v
         self._fault_ticks = 0
         self._record(obs, s, mu, lookahead, theta, pred, bound, bound_value, why, v)
         return v, w
+
+    def _near_ramp(self, k: int, s_m: float, drift_m: float) -> bool:
+        """Returns whether the vehicle may be on a ramp of path k, or within the reach before
+        one, when it may be up to `drift_m` past where it believes it is (a stale pose)."""
+        before = self.params.envelope_reach_m + max(drift_m, 0.0)
+        return any(
+            r.s_start_m - before <= s_m <= r.s_end_m + self.params.ramp_exit_margin_m
+            for r in self._ramps[k]
+        )
 
     # --- sensing and judging ---------------------------------------------------------------
     def _sense_ramps(self, course: Course, k: int, path: ResampledPath) -> list[RampAhead]:
@@ -495,6 +561,18 @@ class AdaptivePlanner:
                 bound = self.models.downhill_max_speed(ramp.mu, ramp.angle_rad, ramp.length_m)
             lo = bound.value_mps if ramp.angle_rad > 0 else 0.0
             hi = upper.value_mps if upper is not None else bound.value_mps
+            if ramp.angle_rad > 0 and math.isfinite(lo):
+                floor = climb_energy_speed_mps(
+                    ramp.angle_rad, ramp.mu, ramp.length_m, self.params.climb_energy_factor
+                )
+                if floor > lo:
+                    bound = dataclasses.replace(
+                        bound,
+                        value_mps=floor,
+                        note=(bound.note + "; " if bound.note else "")
+                        + f"raised to the energy floor {floor:.2f} m/s",
+                    )
+                    lo = floor
             if not (math.isfinite(lo) and math.isfinite(hi)):
                 reason = f"bound not finite ({lo}, {hi})"
             elif lo > self.params.top_speed_mps:
@@ -503,6 +581,8 @@ class AdaptivePlanner:
                 # Beyond the paper: the climb's safe band is empty once both bounds carry
                 # their uncertainty; no speed is known to be safe.
                 reason = f"empty safe band: uphill min {lo:.2f} > uphill max {hi:.2f} m/s"
+            if not reason and lo > 0.0:
+                reason = self._climb_conflict(k, ramp, lo)
             if reason:
                 ok = False
         judged = RampJudgement(prob, ok, bound, upper, reason)
@@ -514,6 +594,55 @@ class AdaptivePlanner:
             + (f"band {band[0]:.2f}-{band[1]:.2f} m/s" if ok else f"not traversable: {reason}")
         )
         return judged
+
+    def _climb_conflict(self, k: int, ramp: RampAhead, lo_mps: float) -> str:
+        """Returns why a climb's uphill minimum clashes with the turns around it, or "".
+
+        Beyond the paper: the climb is driven at >= lo from its start to its end, so a turn
+        just before it (the vehicle cannot be at lo there and still make the turn) or just
+        after it (it cannot brake from lo to the turn's speed in the room left) makes the path
+        impassable, and it is replanned around like an untraversable ramp. Both use the
+        braking envelope (acceleration taken equal to a_brake) with turns measured against
+        the ramp's heading; without this a climb 3 m before a 120 degree turn on mu 0.01 left
+        the vehicle 0.8 m/s where the turn allowed 0.5, and it hit the wall.
+        """
+        p = self.params
+        path = self._paths[k]
+        mus = self._mu[k]
+        n = len(path)
+        i0 = min(n - 1, int(np.searchsorted(path.s_m, ramp.s_start_m)))
+        heading = float(path.heading_rad[i0])
+        for side in ("before", "after"):
+            if side == "after":
+                i = min(n - 1, int(np.searchsorted(path.s_m, ramp.s_end_m + p.ramp_exit_margin_m)))
+            else:
+                i = i0
+            mu, decel, horizon = self._mu_and_horizon(k, i, float(mus[i]))
+            cached = self._turn_curve(mu) if _finite(mu, decel) and decel > 0.0 else None
+            if cached is None:
+                return "turn speeds around the climb not finite"
+            grid, curve = cached[0], cached[1]
+            j = int(horizon / path.spacing_m)
+            idx = (
+                np.arange(i, min(n, i + 1 + j))
+                if side == "after"
+                else np.arange(max(0, i - j), i + 1)
+            )
+            theta = np.abs(
+                np.remainder(path.heading_rad[idx] - heading + math.pi, 2.0 * math.pi) - math.pi
+            )
+            # Only turns count: on the straight itself the climb's minimum overrides the flat
+            # speed (the speed decision block), as it does while driving.
+            theta = np.where(theta < p.alignment_eps_rad, 0.0, theta)
+            curve = np.where(grid < p.alignment_eps_rad, p.top_speed_mps, curve)
+            room = np.abs(path.s_m[idx] - path.s_m[i])
+            allowed, kb = braking_envelope(theta, room, grid, curve, decel, p.envelope_reach_m)
+            if allowed < lo_mps:
+                return (
+                    f"climb needs {lo_mps:.2f} m/s but a {math.degrees(theta[kb]):.0f} deg turn "
+                    f"{room[kb]:.1f} m {side} it allows {allowed:.2f} m/s there"
+                )
+        return ""
 
     def _ramp_ahead_blocked(self, k: int, s_m: float, sensing_m: float) -> RampAhead | None:
         """Returns the first ramp of path k within sensing range of s that is untraversable."""
@@ -620,6 +749,9 @@ class AdaptivePlanner:
             )
         if not _finite(obs.speed_mps):
             return f"speed not finite ({obs.speed_mps})"
+        age = getattr(obs, "pose_age_s", 0.0)
+        if not (isinstance(age, (int, float)) and math.isfinite(age) and age >= 0.0):
+            return f"pose age not usable ({age})"
         return ""
 
     def _name(self, k: int) -> str:

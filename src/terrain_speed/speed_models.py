@@ -478,6 +478,19 @@ class _Sampler:
         return self.out_mid + self.out_half * m, self.out_half * math.sqrt(var)
 
 
+# A ramp longer than trained is judged at the trained maximum length only if friction alone
+# holds the vehicle on it with this margin: tan|angle| <= margin * mu (a block on an incline,
+# mu cos a >= sin a; four driven wheels carry the whole weight). The ramp labels put the static
+# limit near tan a / mu ~ 0.85-1.1 (mu 0.5: 0.4 rad climbs at the slowest speed at every trained
+# length, 0.5 rad needs more speed the longer it is), so 0.8 keeps 20% of friction in reserve.
+STATIC_HOLD_MARGIN = 0.8
+
+
+def statically_holdable(angle_abs_rad: float, mu: float) -> bool:
+    """Returns whether friction alone holds the vehicle on a slope: tan|a| <= margin * mu."""
+    return math.tan(angle_abs_rad) <= STATIC_HOLD_MARGIN * mu
+
+
 def _check_set_version(models_dir: Path) -> None:
     """Rejects a model set written by another format version with one clear line."""
     flat = models_dir / "flat.json"
@@ -511,9 +524,10 @@ class LearnedSpeedModels:
     - on the harder side the network is not trusted: flat mu below the trained minimum clamps
       mu and scales the speed by sqrt(mu / mu_min) (cornering speed ~ sqrt(mu g r)); a turn
       sharper than trained or a delta tighter than trained gives the slowest trained speed;
-      a ramp longer, steeper or more slippery than trained is not traversable (0.0), its
-      downhill and uphill maximum are the slowest trained speed and its uphill minimum the
-      fastest.
+      a ramp steeper or more slippery than trained, or longer than trained where friction
+      alone cannot hold the vehicle on it (`statically_holdable`), is not traversable (0.0),
+      its downhill and uphill maximum are the slowest trained speed and its uphill minimum
+      the fastest; a longer ramp friction can hold is clamped to the longest trained.
     Either way the prediction has `in_domain=False` and a `note` naming the input.
     Turn angles are taken by magnitude (the vehicle is symmetric); ramp bounds take the angle's
     magnitude (the network's direction is fixed by which method is called).
@@ -543,6 +557,14 @@ class LearnedSpeedModels:
         self._flat_box = (flat.domain["mu"], flat.domain["turn_rad"], flat.domain["delta_m"])
         self._flat_lo, self._flat_hi = flat.output_lo, flat.output_hi
         self._multiple = self.settings.std_multiple
+
+    def reseed(self) -> None:
+        """Restarts every network's noise stream, so a run's answers do not depend on the
+        queries made before it (the planner calls this at reset)."""
+        for i, n in enumerate(NETWORK_NAMES):
+            rng = np.random.default_rng([self.settings.seed, i])
+            self.rngs[n] = rng
+            self._samplers[n].rng = rng
 
     @classmethod
     def load(
@@ -665,6 +687,7 @@ class LearnedSpeedModels:
         (a_lo, a_hi) = net.domain["angle_rad_abs"]
         (l_lo, l_hi) = net.domain["length_m"]
         angle = abs(angle_rad)
+        mu_in = mu
         notes: list[str] = []
         harder = False
         if mu < mu_lo * (1 - _DOMAIN_TOL):
@@ -680,8 +703,22 @@ class LearnedSpeedModels:
             notes.append(f"|angle| {angle:g} rad below trained {a_lo:g}: clamped")
             angle = a_lo
         if length_m > l_hi * (1 + _DOMAIN_TOL):
-            notes.append(f"length {length_m:g} m above trained {l_hi:g}")
-            length_m, harder = l_hi, True
+            # Momentum carries a climb only so far, and a descent steeper than friction can
+            # hold keeps gaining speed, so the trained edge speaks for a longer ramp only if
+            # friction alone holds the vehicle on it (`statically_holdable`); then speed is
+            # not used up along the ramp and the longest trained ramp is the binding case.
+            if statically_holdable(abs(angle_rad), mu_in):
+                notes.append(
+                    f"length {length_m:g} m above trained {l_hi:g}: friction holds the vehicle "
+                    f"(tan|a| <= {STATIC_HOLD_MARGIN:g} mu), clamped"
+                )
+                length_m = l_hi
+            else:
+                notes.append(
+                    f"length {length_m:g} m above trained {l_hi:g} and tan|a| > "
+                    f"{STATIC_HOLD_MARGIN:g} mu"
+                )
+                length_m, harder = l_hi, True
         elif length_m < l_lo * (1 - _DOMAIN_TOL):
             notes.append(f"length {length_m:g} m below trained {l_lo:g}: clamped")
             length_m = l_lo

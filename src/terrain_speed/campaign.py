@@ -34,6 +34,8 @@ from typing import Any
 import numpy as np
 from shapely.geometry import Polygon
 
+from terrain_speed.artifacts import ProblemError, write_atomic
+from terrain_speed.artifacts import sha256_file as file_sha256
 from terrain_speed.baselines import ConstantSpeed
 from terrain_speed.course import Course, CourseError, load_course
 from terrain_speed.course_gen import verify_manifest
@@ -48,12 +50,8 @@ RAMP_MARGIN_M = 0.5  # about the vehicle's length: stuck at the foot or tumbling
 FORMAT_VERSION = 1
 
 
-class CampaignError(Exception):
+class CampaignError(ProblemError):
     """A campaign that cannot run as asked; `problems` holds one line per problem."""
-
-    def __init__(self, problems: list[str] | str):
-        self.problems = [problems] if isinstance(problems, str) else list(problems)
-        super().__init__("\n".join(self.problems))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -163,11 +161,6 @@ def untraversable_entry(course: Course, result: RunResult) -> str:
 
 
 # --- one course ----------------------------------------------------------------------------
-def file_sha256(path: Path) -> str:
-    """Returns the sha256 of a file's bytes."""
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
 def _seal(record: dict[str, Any]) -> dict[str, Any]:
     body = json.dumps(record, sort_keys=True)
     return {**record, "record_sha256": hashlib.sha256(body.encode()).hexdigest()}
@@ -299,12 +292,7 @@ def write_json_atomic(path: Path, obj: dict[str, Any]) -> None:
     """Writes `obj` with its sha256 (of the sorted JSON without it) via a temp file."""
     body = json.dumps(obj, sort_keys=True)
     sealed = {**obj, "sha256": hashlib.sha256(body.encode()).hexdigest()}
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "w") as f:
-        json.dump(sealed, f, indent=2, sort_keys=True)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    write_atomic(path, json.dumps(sealed, indent=2, sort_keys=True))
 
 
 # --- the campaign --------------------------------------------------------------------------

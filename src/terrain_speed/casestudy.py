@@ -13,13 +13,13 @@ import dataclasses
 import hashlib
 import importlib.resources
 import json
-import os
 import pickle
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
 import terrain_speed
+from terrain_speed.artifacts import sha256_bytes, write_atomic
 from terrain_speed.baselines import ConstantSpeed, CurvatureRegulated, best_safe_constant_speed
 from terrain_speed.course import Course, build_course, load_course, parse_course
 from terrain_speed.planner import AdaptivePlanner, PlannerParams
@@ -196,12 +196,9 @@ def _cached(path: Path) -> Cell | None:
 
 
 def _store(path: Path, cell: Cell) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
     data = pickle.dumps(cell)
-    for target, blob in ((path, data), (path.with_name(path.name + ".sha256"), None)):
-        tmp = target.with_name(f".{target.name}.tmp")
-        tmp.write_bytes(blob if blob is not None else hashlib.sha256(data).hexdigest().encode())
-        os.replace(tmp, target)
+    write_atomic(path, data)
+    write_atomic(path.with_name(path.name + ".sha256"), sha256_bytes(data))
 
 
 def run_case_study(

@@ -37,6 +37,8 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, Strict, field_validator, model_validator
 from shapely.geometry import LineString, Polygon
 
+from terrain_speed.artifacts import ProblemError
+
 MU_MIN = 0.001
 MU_MAX = 1.5
 RAMP_ANGLE_MAX_RAD = 1.0  # steeper than ~57 degrees is a wall, not a ramp
@@ -53,12 +55,8 @@ XY = tuple[Num, Num]
 Friction = Annotated[float, Strict(), Field(ge=MU_MIN, le=MU_MAX, allow_inf_nan=False)]
 
 
-class CourseError(ValueError):
+class CourseError(ProblemError, ValueError):
     """A course file that cannot be used; `problems` holds one line per problem."""
-
-    def __init__(self, problems: list[str]):
-        super().__init__("\n".join(problems))
-        self.problems = problems
 
 
 class RampSpec(BaseModel):

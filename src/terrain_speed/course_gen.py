@@ -26,7 +26,6 @@ import dataclasses
 import hashlib
 import json
 import math
-import os
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +34,7 @@ import shapely
 import yaml
 from shapely.geometry import LineString, Point, Polygon
 
+from terrain_speed.artifacts import write_atomic
 from terrain_speed.course import (
     RAMP_ANGLE_MAX_RAD,
     CourseError,
@@ -434,15 +434,6 @@ def course_yaml(data: dict[str, Any], seed: int, index: int) -> str:
     return header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "w") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
 def generate_courses(
     n: int, seed: int, out_dir: str | Path, params: CourseGenParams | None = None
 ) -> list[Path]:
@@ -455,7 +446,7 @@ def generate_courses(
     for i in range(n):
         text = course_yaml(random_course_data(seed, i, p), seed, i)
         path = out / f"course_{i:04d}.yaml"
-        _write_atomic(path, text)
+        write_atomic(path, text)
         files.append(path)
         digests[path.name] = hashlib.sha256(text.encode()).hexdigest()
     manifest = {
@@ -467,7 +458,7 @@ def generate_courses(
     }
     body = json.dumps(manifest, indent=2, sort_keys=True)
     manifest["sha256"] = hashlib.sha256(body.encode()).hexdigest()
-    _write_atomic(out / MANIFEST_NAME, json.dumps(manifest, indent=2, sort_keys=True))
+    write_atomic(out / MANIFEST_NAME, json.dumps(manifest, indent=2, sort_keys=True))
     return files
 
 

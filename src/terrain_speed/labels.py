@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import os
 from collections import defaultdict
 from collections.abc import Sequence
 from pathlib import Path
@@ -24,6 +23,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
+from terrain_speed.artifacts import write_atomic
 from terrain_speed.sweep import StoreError, load_sweep, write_table
 
 DELTAS_M = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0)  # section V-B-1
@@ -186,9 +186,7 @@ def write_json(path: Path, obj: dict[str, Any]) -> None:
     body = {k: v for k, v in obj.items() if k != "sha256"}
     digest = hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps({**body, "sha256": digest}, indent=2) + "\n")
-    os.replace(tmp, path)
+    write_atomic(path, json.dumps({**body, "sha256": digest}, indent=2) + "\n")
 
 
 def read_json(path: Path) -> dict[str, Any]:

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from terrain_speed.artifacts import ProblemError, temp_path, write_atomic
 from terrain_speed.casestudy import Cell
 from terrain_speed.course import Course
 from terrain_speed.sim import RunResult
@@ -34,23 +35,16 @@ ROW_KEYS = (
 )
 
 
-class ReportError(Exception):
+class ReportError(ProblemError):
     """A report file that cannot be trusted (missing, corrupt, or not matching its checksum)."""
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
 
 
 def write_results(path: Path, rows: Sequence[dict[str, Any]]) -> str:
     """Writes the rows as a JSON list with a sha256 sidecar; returns the digest."""
     data = (json.dumps(list(rows), indent=2, default=_jsonable) + "\n").encode()
     digest = hashlib.sha256(data).hexdigest()
-    _write_atomic(path, data)
-    _write_atomic(path.with_name(path.name + ".sha256"), f"{digest}  {path.name}\n".encode())
+    write_atomic(path, data)
+    write_atomic(path.with_name(path.name + ".sha256"), f"{digest}  {path.name}\n".encode())
     return digest
 
 
@@ -240,8 +234,8 @@ def save_speed_profiles(
 
 def _save(fig: Any, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    tmp = temp_path(path)
+    fig.savefig(tmp, dpi=110, bbox_inches="tight", format=path.suffix.lstrip(".") or "png")
     os.replace(tmp, path)
     _plt().close(fig)
 
@@ -264,7 +258,7 @@ def write_report(
     write_results(files[0], rows)
     md = "# Case study (section VI)\n\n" + markdown_table(rows) + "\n## Verdicts\n\n"
     md += "".join(f"- {v}\n" for v in verdicts(rows))
-    _write_atomic(out_dir / "results.md", md.encode())
+    write_atomic(out_dir / "results.md", md.encode())
     files.append(out_dir / "results.md")
 
     def panel(

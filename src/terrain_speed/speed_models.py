@@ -32,7 +32,6 @@ import hashlib
 import io
 import json
 import math
-import os
 import zipfile
 from collections.abc import Mapping
 from pathlib import Path
@@ -40,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from terrain_speed.artifacts import ProblemError, sha256_file, write_atomic
 from terrain_speed.speed_interface import SpeedPrediction
 
 # 2: the model set gained `uphill_max` (version 1 sets have four networks; retrain them).
@@ -77,12 +77,8 @@ DEFAULT_MODELS_DIR = Path(__file__).parent / "models"
 _DOMAIN_TOL = 1e-6
 
 
-class ModelFileError(Exception):
+class ModelFileError(ProblemError):
     """A model file that is missing, corrupt or mismatched: lines are 'file: what is wrong'."""
-
-    def __init__(self, problems: list[str] | str):
-        self.problems = [problems] if isinstance(problems, str) else list(problems)
-        super().__init__("\n".join(self.problems))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -103,11 +99,6 @@ class UncertaintySettings:
 # --- files ---------------------------------------------------------------------------------
 
 
-def sha256_file(path: Path) -> str:
-    """Returns the hex sha256 of a file's bytes."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
 def _metadata_digest(meta: Mapping[str, Any]) -> str:
     body = {k: v for k, v in meta.items() if k != "metadata_sha256"}
     return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
@@ -124,17 +115,6 @@ def _npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
                 zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0)), member.getvalue()
             )
     return buf.getvalue()
-
-
-def write_atomic(path: Path, data: bytes) -> None:
-    """Writes `data` to `path` via a temp file in the same directory and os.replace."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 def save_network(

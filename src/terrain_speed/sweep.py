@@ -30,6 +30,7 @@ import pyarrow.parquet as pq
 import yaml
 
 import terrain_speed
+from terrain_speed.artifacts import ProblemError
 from terrain_speed.pursuit import PursuitParams
 from terrain_speed.scene import PhysicsParams
 from terrain_speed.sim import LoopParams, RunResult
@@ -49,20 +50,12 @@ SWEEP_LOOP = LoopParams(record_traces=False)
 META_PREFIX = "terrain_speed."
 
 
-class GridError(Exception):
+class GridError(ProblemError):
     """A bad grid file or preset: each line of `problems` is 'where: field: reason'."""
 
-    def __init__(self, problems: list[str] | str):
-        self.problems = [problems] if isinstance(problems, str) else list(problems)
-        super().__init__("\n".join(self.problems))
 
-
-class StoreError(Exception):
+class StoreError(ProblemError):
     """A sweep or label file that is missing, truncated, corrupt or from another sweep."""
-
-    def __init__(self, problems: list[str] | str):
-        self.problems = [problems] if isinstance(problems, str) else list(problems)
-        super().__init__("\n".join(self.problems))
 
 
 # --- grids -------------------------------------------------------------------------------

@@ -17,7 +17,6 @@ from __future__ import annotations
 import dataclasses
 import importlib.metadata
 import math
-import shutil
 import time
 import zlib
 from collections.abc import Callable
@@ -32,6 +31,7 @@ import numpy as np
 import optax
 
 from terrain_speed import speed_models as sm
+from terrain_speed.artifacts import ProblemError
 from terrain_speed.labels import read_json, write_json
 from terrain_speed.sweep import StoreError, read_table, write_table
 from terrain_speed.vehicle import VehicleParams
@@ -43,12 +43,8 @@ LABEL_FILES = (FLAT_LABELS, RAMP_LABELS, sm.LOOKAHEAD_FILE)
 PROVENANCE_KEYS = ("source_provenance_hash", "vehicle_hash", "mujoco_version", "package_version")
 
 
-class TrainingError(Exception):
+class TrainingError(ProblemError):
     """Labels that cannot be trained on: each line is 'file: field: reason'."""
-
-    def __init__(self, problems: list[str] | str):
-        self.problems = [problems] if isinstance(problems, str) else list(problems)
-        super().__init__("\n".join(self.problems))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -494,9 +490,7 @@ def train_all(
     models_dir.mkdir(parents=True, exist_ok=True)
     src = labels.directory / sm.LOOKAHEAD_FILE
     if src.resolve() != (models_dir / sm.LOOKAHEAD_FILE).resolve():
-        tmp = models_dir / f".{sm.LOOKAHEAD_FILE}.tmp"
-        shutil.copyfile(src, tmp)
-        tmp.replace(models_dir / sm.LOOKAHEAD_FILE)
+        sm.write_atomic(models_dir / sm.LOOKAHEAD_FILE, src.read_bytes())
     for t in trained.values():
         sm.save_network(models_dir, t.name, t.weights, t.metadata)
     return trained

@@ -10,7 +10,7 @@ from typing import Any, NoReturn
 
 import typer
 
-from terrain_speed.course import CourseError
+from terrain_speed.artifacts import ProblemError
 
 app = typer.Typer(
     name="terrain-speed",
@@ -23,12 +23,8 @@ app = typer.Typer(
 EXIT_BAD_INPUT = 2
 
 
-class InputError(Exception):
+class InputError(ProblemError):
     """Bad input from the user: each line of `problems` is 'where: field: reason'."""
-
-    def __init__(self, problems: list[str] | str):
-        self.problems = [problems] if isinstance(problems, str) else list(problems)
-        super().__init__("\n".join(self.problems))
 
 
 def fail(problems: list[str] | str) -> NoReturn:
@@ -43,7 +39,7 @@ def user_errors() -> Iterator[None]:
     """Turns the project's input errors into the CLI's error contract."""
     try:
         yield
-    except (CourseError, InputError) as err:
+    except ProblemError as err:
         fail(err.problems)
     except FileNotFoundError as err:
         fail(f"{err.filename}: (file): no such file")

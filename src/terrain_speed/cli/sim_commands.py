@@ -9,6 +9,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from terrain_speed.artifacts import temp_path, write_atomic
 from terrain_speed.cli._app import InputError, app, print_json, user_errors
 from terrain_speed.course import MU_MAX, MU_MIN, load_course
 from terrain_speed.scene import to_mjcf
@@ -150,11 +151,8 @@ def scene(
         c = load_course(course)
         xml = to_mjcf(c)
         try:
-            mjcf.parent.mkdir(parents=True, exist_ok=True)
-            tmp = mjcf.with_name(mjcf.name + ".tmp")
-            tmp.write_text(xml)
-            tmp.replace(mjcf)
+            write_atomic(mjcf, xml)
         except OSError as err:
-            tmp.unlink(missing_ok=True)
+            temp_path(mjcf).unlink(missing_ok=True)
             raise InputError(f"--mjcf: cannot write {mjcf} ({err.strerror or err})") from None
     print(f"wrote {mjcf} ({c.name}: {len(c.paths)} path(s))")

@@ -1,0 +1,48 @@
+"""What every artefact writer and every input check share: atomic files, checksums, and the
+error that carries one line per problem.
+
+Data sets, model files, reports and course files are written to a temp file in the same
+directory and renamed over the target, so a reader sees the old file or the new one, never
+half of one; their checksums let a reader name a corrupt or truncated file instead of using it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+
+class ProblemError(Exception):
+    """Bad input or a bad artefact; `problems` holds one line per problem ('where: what')."""
+
+    def __init__(self, problems: list[str] | str):
+        self.problems = [problems] if isinstance(problems, str) else list(problems)
+        super().__init__("\n".join(self.problems))
+
+
+def temp_path(path: Path) -> Path:
+    """Returns a temp file name beside `path` (hidden, per process) for an atomic write."""
+    return path.with_name(f".{path.name}.{os.getpid()}.tmp")
+
+
+def write_atomic(path: Path, data: bytes | str) -> None:
+    """Writes `data` to `path` via a synced temp file in the same directory and a rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = temp_path(path)
+    with open(tmp, "wb") as f:
+        f.write(data.encode() if isinstance(data, str) else data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def sha256_bytes(data: bytes) -> str:
+    """Returns the hex sha256 of `data`."""
+    return hashlib.sha256(data).hexdigest()
+
+
+def sha256_file(path: Path) -> str:
+    """Returns the hex sha256 of a file's bytes."""
+    return sha256_bytes(Path(path).read_bytes())

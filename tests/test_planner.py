@@ -7,8 +7,9 @@ import math
 
 import numpy as np
 import pytest
+from planner_helpers import course_of, reset_planner
 
-from terrain_speed.course import Course, build_course, parse_course
+from terrain_speed.course import build_course, parse_course
 from terrain_speed.geometry import ResampledPath
 from terrain_speed.planner import (
     BOUND_DOWNHILL,
@@ -97,18 +98,7 @@ class BrokenModels(AnalyticModels):
         return SpeedPrediction(self.flat_value, self.flat_value, 0.1)
 
 
-def _course(paths: list[dict], mu: float = 1.0, delta: float = 1.0, walls: bool = False) -> Course:
-    return build_course(
-        parse_course(
-            {"name": "t", "friction": mu, "deviation_m": delta, "walls": walls, "paths": paths}
-        )
-    )
-
-
-def _reset(planner: AdaptivePlanner, course: Course) -> list[ResampledPath]:
-    paths = [ResampledPath.from_waypoints(p.waypoints_m, 0.1) for p in course.paths]
-    planner.reset(course, paths)
-    return paths
+_course, _reset = course_of, reset_planner
 
 
 def _obs(x: float, y: float, yaw: float, path: ResampledPath, t: float = 0.0, v: float = 0.0):

@@ -8,8 +8,8 @@ import math
 
 import numpy as np
 import pytest
+from planner_helpers import course_of, reset_planner
 
-from terrain_speed.course import Course, build_course, parse_course
 from terrain_speed.faults import FaultyObservation, apply_faults, parse_faults
 from terrain_speed.geometry import ResampledPath
 from terrain_speed.planner import (
@@ -61,18 +61,7 @@ class SimpleModels:
         return G_MPS2 * min(mu, 0.85)
 
 
-def _course(paths: list[dict], mu: float = 1.0, delta: float = 1.0, walls: bool = False) -> Course:
-    return build_course(
-        parse_course(
-            {"name": "t", "friction": mu, "deviation_m": delta, "walls": walls, "paths": paths}
-        )
-    )
-
-
-def _reset(planner: AdaptivePlanner, course: Course) -> list[ResampledPath]:
-    paths = [ResampledPath.from_waypoints(p.waypoints_m, 0.1) for p in course.paths]
-    planner.reset(course, paths)
-    return paths
+_course, _reset = course_of, reset_planner
 
 
 def _obs(path: ResampledPath, x: float, t: float, age_s: float) -> FaultyObservation:

@@ -1,0 +1,25 @@
+"""Small builders shared by the planner tests (pytest puts tests/ on the import path)."""
+
+from __future__ import annotations
+
+from terrain_speed.course import Course, build_course, parse_course
+from terrain_speed.geometry import ResampledPath
+from terrain_speed.planner import AdaptivePlanner
+
+
+def course_of(
+    paths: list[dict], mu: float = 1.0, delta: float = 1.0, walls: bool = False
+) -> Course:
+    """Returns a course of the given paths on one friction."""
+    return build_course(
+        parse_course(
+            {"name": "t", "friction": mu, "deviation_m": delta, "walls": walls, "paths": paths}
+        )
+    )
+
+
+def reset_planner(planner: AdaptivePlanner, course: Course) -> list[ResampledPath]:
+    """Resets `planner` on `course` as the loop would and returns the resampled paths."""
+    paths = [ResampledPath.from_waypoints(p.waypoints_m, 0.1) for p in course.paths]
+    planner.reset(course, paths)
+    return paths

@@ -29,7 +29,17 @@ from terrain_speed.speed_interface import SpeedModels
 from terrain_speed.vehicle import VehicleParams
 
 MUS = (1.0, 0.5, 0.09, 0.05, 0.009)  # section VI: the flat data's frictions
-PLANNERS = ("adaptive", "constant_0.2", "constant_2.0", "curvature", "best_constant")
+# best_constant: the fastest safe constant speed over every path (the planner's choice of
+# route, so speed policies are compared); best_constant_shortest: on the shortest path only,
+# as the paper's constant-speed runs drive (no replanning).
+PLANNERS = (
+    "adaptive",
+    "constant_0.2",
+    "constant_2.0",
+    "curvature",
+    "best_constant",
+    "best_constant_shortest",
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -145,8 +155,10 @@ def run_cell(
 ) -> Cell:
     """Runs one cell of the case study from rest at the start."""
     course = with_variant(base, variant, mu)
-    if planner == "best_constant":
-        found = best_safe_constant_speed(course, vehicle, physics, loop)
+    if planner in ("best_constant", "best_constant_shortest"):
+        found = best_safe_constant_speed(
+            course, vehicle, physics, loop, all_paths=planner == "best_constant"
+        )
         return Cell(
             result_row(course, variant.name, mu, planner, found.speed_mps, found.result),
             found.result,

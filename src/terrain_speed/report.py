@@ -111,7 +111,7 @@ def verdicts(rows: Sequence[dict[str, Any]]) -> list[str]:
             f"{where}: adaptive {'succeeds' if a['success'] else 'FAILS'}"
             + (f" in {a['time_s']:.1f} s" if a["success"] else f" ({a.get('abort_reason')})")
         )
-        for name in ("best_constant", "curvature"):
+        for name in ("best_constant", "best_constant_shortest", "curvature"):
             b = by.get(name)
             if b is not None and b["success"] and a["success"]:
                 faster = a["time_s"] < b["time_s"]

@@ -393,3 +393,43 @@ def test_replanned_run_in_mujoco_records_the_switch():
 def test_planner_params_are_frozen():
     with pytest.raises(AttributeError):
         PlannerParams().sensing_range_m = 1.0  # type: ignore[misc]
+
+
+# --- ramp entry (beyond the paper: the ramp trials approach straight on) ---------------------
+def _ramp_course():
+    climb = {"at_m": 10.0, "length_m": 1.0, "angle_rad": 0.3}
+    down = {"at_m": 14.0, "length_m": 1.0, "angle_rad": -0.3}
+    return _course([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb, down]}])
+
+
+def _command_at(planner: AdaptivePlanner, path: ResampledPath, x: float, yaw: float, v: float):
+    speed, _ = planner(_obs(x, 0.0, yaw, path, v=v))
+    return speed
+
+
+def test_a_ramp_is_approached_at_a_crawl_when_not_lined_up_with_it():
+    params = PlannerParams()
+    planner = AdaptivePlanner(AnalyticModels(), params)
+    course = _ramp_course()
+    (path,) = _reset(planner, course)
+    planner._previous_mps = 1.0  # arriving at 1 m/s
+    # 1 m before the climb, 0.2 rad off its heading: at most the crawl speed.
+    speeds = [_command_at(planner, path, 9.0, 0.2, 1.0) for _ in range(3)]
+    assert max(speeds) <= params.ramp_entry_crawl_mps + 1e-9
+    # The first tick brakes from the arriving 1 m/s because of the ramp entry; later ticks
+    # are held there by the alignment check as well.
+    assert planner.decision_trace()["bound"][0] == "ramp_entry"
+    # Lined up at the same place: the crawl cap is gone (the band allows more).
+    planner2 = AdaptivePlanner(AnalyticModels(), params)
+    (path2,) = _reset(planner2, course)
+    aligned = max(_command_at(planner2, path2, 9.0, 0.0, 1.0) for _ in range(20))
+    assert aligned > params.ramp_entry_crawl_mps
+
+
+def test_no_speed_up_on_a_ramp():
+    planner = AdaptivePlanner(AnalyticModels(), PlannerParams())
+    (path,) = _reset(planner, _ramp_course())
+    # Slow at the ramp's start, then on the ramp with the flat network wanting top speed.
+    planner._previous_mps = 0.4  # the command when the vehicle reached the ramp
+    speeds = [_command_at(planner, path, 10.2 + 0.02 * k, 0.0, 0.4) for k in range(30)]
+    assert max(speeds) <= 0.4 + 1e-9

@@ -63,6 +63,7 @@ BOUND_DOWNHILL = "downhill_max"  # lowered to the downhill maximum of a ramp ahe
 BOUND_HALT = "halt"  # stopping for good (no traversable path, or a lasting fault)
 BOUND_FALLBACK = "fallback"  # stopping this tick: an input or a prediction was not finite
 GRAVITY_MPS2 = 9.81
+BOUND_RAMP_ENTRY = "ramp_entry"  # crawling onto a ramp the vehicle is not lined up with
 BOUND_STALE = "stale_pose"  # slowed (or stopped) because the pose is old (odometry dropout)
 
 
@@ -129,6 +130,15 @@ class PlannerParams:
     alignment_creep_mps: float = 0.2
     pose_stale_after_s: float = 0.03  # one 50 Hz tick of age plus slack: still fresh
     pose_stop_age_s: float = 0.5
+    # Beyond the paper: the ramp trials approach straight on, so their speed bands hold only
+    # for a vehicle lined up with the ramp (a 1 m climb at +0.6 rad on mu = 1 entered 11 deg
+    # off-heading at 1.5 m/s, 3 m after a turn, flipped at the crest: inside its band).
+    # Within this distance of a ramp's start, a heading more than `ramp_entry_eps_rad` off
+    # the ramp's direction caps the speed at the ramp's lower bound or the crawl speed,
+    # whichever is higher, so that pure pursuit lines the vehicle up before it climbs.
+    ramp_entry_window_m: float = 2.0
+    ramp_entry_eps_rad: float = 0.1
+    ramp_entry_crawl_mps: float = 0.3
     pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
 
     @property
@@ -147,6 +157,7 @@ class RampAhead:
     length_m: float  # along the slope
     angle_rad: float  # + climbs, - descends
     mu: float  # lowest friction on the ramp
+    heading_rad: float = math.nan  # direction of the path on the ramp (x-y plane)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -302,6 +313,10 @@ class AdaptivePlanner:
         self._aligned_ticks = 0
         self._held_ticks = 0
         self._previous_mps = 0.0
+        # Per ramp (path, index): the command when the vehicle reached its start (no speed-up
+        # on a ramp), and whether it came in off-heading (then it crawls over the whole ramp).
+        self._ramp_entry_mps: dict[tuple[int, int], float] = {}
+        self._ramp_crawl: set[tuple[int, int]] = set()
         self._fault_ticks = 0
         self._index_shift = -1  # set on a path switch: the loop's index refers to the old path
         self._trace: list[tuple[Any, ...]] = []
@@ -349,6 +364,31 @@ class AdaptivePlanner:
                 f"ramp {ramp.index} ({ramp.length_m:g} m at {ramp.angle_rad:+.2f} rad) "
                 f"{ahead:.1f} m ahead"
             )
+            entry_bound = None
+            key = (path_k, ramp.index)
+            crawl = max(lo, p.ramp_entry_crawl_mps)
+            if 0.0 < ramp.s_start_m - s <= p.ramp_entry_window_m:
+                off = abs(wrap_angle(obs.yaw_rad - ramp.heading_rad))
+                if off > p.ramp_entry_eps_rad:
+                    self._ramp_crawl.add(key)
+                    entry_bound = (BOUND_RAMP_ENTRY, crawl)
+                    why_ramp.setdefault(
+                        BOUND_RAMP_ENTRY,
+                        f"{where}: heading {math.degrees(off):.0f} deg off the ramp's: "
+                        f"at most {crawl:.2f} m/s onto and over it",
+                    )
+                else:
+                    self._ramp_crawl.discard(key)
+            elif ramp.s_start_m <= s:
+                # On the ramp: its band was measured at a steady speed, so no speed-up on it
+                # (full torque on a steep climb pitches the nose up), and a vehicle that came
+                # in off-heading crawls on until it is off.
+                entry = self._ramp_entry_mps.setdefault(key, self._previous_mps)
+                cap = crawl if key in self._ramp_crawl else max(lo, entry)
+                entry_bound = (BOUND_RAMP_ENTRY, cap)
+                why_ramp.setdefault(
+                    BOUND_RAMP_ENTRY, f"on ramp {ramp.index}: held at {cap:.2f} m/s to its end"
+                )
             if envelope:
                 # Reach the lower bound by the ramp's start accelerating at a (from rest, so
                 # the window does not depend on the measured speed), and brake to the upper.
@@ -370,6 +410,8 @@ class AdaptivePlanner:
                     )
                 for kind in (BOUND_UPHILL, BOUND_UPHILL_MAX, BOUND_DOWNHILL):
                     why_ramp.setdefault(kind, f"{where}, within L={lookahead:g} m")
+            if entry_bound is not None:
+                ramp_bounds.append(entry_bound)
 
         if envelope:
             # Braking envelope over the path up to the horizon (the current point included).
@@ -468,7 +510,8 @@ class AdaptivePlanner:
             s0, s1 = r.at_m, r.at_m + r.run_m
             on = (path.s_m >= s0 - 1e-9) & (path.s_m <= s1 + 1e-9)
             mu_r = float(mu[on].min()) if on.any() else float(mu[0])
-            out.append(RampAhead(j, s0, s1, r.length_m, r.angle_rad, mu_r))
+            heading = float(path.heading_rad[min(len(path) - 1, int(np.argmax(on)))])
+            out.append(RampAhead(j, s0, s1, r.length_m, r.angle_rad, mu_r, heading))
         return out
 
     def _mu_and_lookahead(self, k: int, i: int) -> tuple[float, float]:

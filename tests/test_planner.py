@@ -433,3 +433,18 @@ def test_no_speed_up_on_a_ramp():
     planner._previous_mps = 0.4  # the command when the vehicle reached the ramp
     speeds = [_command_at(planner, path, 10.2 + 0.02 * k, 0.0, 0.4) for k in range(30)]
     assert max(speeds) <= 0.4 + 1e-9
+
+
+def test_brakes_so_it_could_stop_at_the_goal():
+    params = PlannerParams()
+    assert params.stop_at_goal
+    planner = AdaptivePlanner(AnalyticModels(), params)
+    (path,) = _reset(planner, _course([{"name": "p", "waypoints": [[0, 0], [30, 0]]}], mu=0.01))
+    planner._previous_mps = 2.0
+    near = _command_at(planner, path, 29.0, 0.0, 1.0)  # 1 m before the goal
+    a = params.brake_safety_factor * AnalyticModels().braking_decel_mps2(0.01)
+    assert near <= math.sqrt(2.0 * a * 1.0) + 1e-6
+    far = AdaptivePlanner(AnalyticModels(), params)
+    (path_far,) = _reset(far, _course([{"name": "p", "waypoints": [[0, 0], [300, 0]]}], mu=0.01))
+    far._previous_mps = 2.0
+    assert _command_at(far, path_far, 29.0, 0.0, 1.0) > near

@@ -139,6 +139,10 @@ class PlannerParams:
     ramp_entry_window_m: float = 2.0
     ramp_entry_eps_rad: float = 0.1
     ramp_entry_crawl_mps: float = 0.3
+    # Beyond the paper: brake so that the vehicle could stop at the goal (as a navigation
+    # stack does), arriving within the goal radius at sqrt(2 a r) at most. On ice a vehicle
+    # that slides past the goal turns back across its own corridor.
+    stop_at_goal: bool = True
     pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
 
     @property
@@ -433,6 +437,10 @@ class AdaptivePlanner:
                 float(np.interp(theta, grid, stds)),
             )
             flat = min(max(flat, 0.0), p.top_speed_mps)
+            if p.stop_at_goal:
+                to_goal = envelope_bound_mps(0.0, path.length_m - s, decel, 0.0)
+                if to_goal < flat:
+                    flat = to_goal
             why_flat = (
                 f"envelope: turn {math.degrees(theta):.0f} deg {path.s_m[i + kb] - s:.1f} m "
                 f"ahead at mu={mu:g} (a={decel:.2f} m/s^2, horizon {horizon:.1f} m)"

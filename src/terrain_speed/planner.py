@@ -752,30 +752,25 @@ class AdaptivePlanner:
         if self.halted is None:
             self.halted = reason
             self._events.append(f"t={obs.time_s:.2f} s: halted: {reason}")
-        self._previous_mps = 0.0
-        w = 0.0
-        if self._pose_ok(obs):
-            w = self._steer(self._paths[self.active_path], obs.path_index, obs)
-        self._record(
-            obs, math.nan, math.nan, math.nan, math.nan, None, BOUND_HALT, 0.0, reason, 0.0
-        )
-        return 0.0, w
+        return self._stop(obs, BOUND_HALT, reason)
 
     def _fallback(self, obs: Observation, fault: str) -> tuple[float, float]:
         """Commands a stop for this tick (steering on if the pose can be trusted)."""
         self._fault_ticks += 1
-        self._previous_mps = 0.0
         self._aligned_ticks = 0
         lasting = self._fault_ticks * self.params.control_dt_s >= self.params.fallback_halt_s
         if lasting and self.halted is None:
             self.halted = f"fault for {self.params.fallback_halt_s:g} s: {fault}"
             self._events.append(f"t={obs.time_s}: halted: {self.halted}")
+        return self._stop(obs, BOUND_FALLBACK, fault)
+
+    def _stop(self, obs: Observation, bound: str, why: str) -> tuple[float, float]:
+        """Commands 0 m/s (steering on if the pose can be trusted) and records why."""
+        self._previous_mps = 0.0
         w = 0.0
         if self._pose_ok(obs):
             w = self._steer(self._paths[self.active_path], obs.path_index, obs)
-        self._record(
-            obs, math.nan, math.nan, math.nan, math.nan, None, BOUND_FALLBACK, 0.0, fault, 0.0
-        )
+        self._record(obs, math.nan, math.nan, math.nan, math.nan, None, bound, 0.0, why, 0.0)
         return 0.0, w
 
     def _steer(self, path: ResampledPath, i: int, obs: Observation) -> float:

@@ -60,10 +60,15 @@ class SpeedCheck:
     def summary(self, prefix: str) -> dict[str, Any]:
         """Returns the shares and margins of this check under `prefix`_ keys."""
         given_away = np.maximum(0.0, self.side * (self.adjusted_mps - self.measured_mps))
+        # A row whose measured speed is 0.0 (even the slowest tested speed failed: for flat
+        # runs, pure pursuit's corner cut alone breaks a tight delta) has no safe prediction:
+        # the unsafe shares are over the rows where one exists, the others are counted apart.
+        possible = self.measured_mps > 0.0
         return {
             f"{prefix}_rows": int(len(self.measured_mps)),
-            f"{prefix}_unsafe_raw": _share(self.unsafe(self.raw_mps)),
-            f"{prefix}_unsafe_adjusted": _share(self.unsafe(self.adjusted_mps)),
+            f"{prefix}_unsafe_raw": _share(self.unsafe(self.raw_mps)[possible]),
+            f"{prefix}_unsafe_adjusted": _share(self.unsafe(self.adjusted_mps)[possible]),
+            f"{prefix}_unsafe_adjusted_all_rows": _share(self.unsafe(self.adjusted_mps)),
             f"{prefix}_margin_mps": round(float(np.mean(given_away)), 4)
             if len(given_away)
             else 0.0,

@@ -26,7 +26,13 @@ import pyarrow as pa
 from terrain_speed.artifacts import write_atomic
 from terrain_speed.sweep import StoreError, load_sweep, write_table
 
-DELTAS_M = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0)  # section V-B-1
+# Section V-B-1 judges the runs at 0.5 ... 4 m. Below that (beyond the paper): walls at delta
+# leave the body's centre delta - 0.31 m (PlannerParams.wall_clearance_m), and random courses
+# put walls as close as 0.6 m, so the centre's allowed deviation goes down to 0.29 m. Without
+# labels there the planner could only treat such a corridor as out of domain and crawl
+# everywhere, straights included. Pure pursuit cuts a 90-degree corner by ~0.43 m even at
+# 0.2 m/s, so many turns have no safe speed at 0.25-0.4 m (label 0.0, see `max_safe_speed`).
+DELTAS_M = (0.25, 0.3, 0.4, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0)
 # Table I of the paper: (mu_min, mu_max, look-ahead); mu_max None is unbounded.
 PAPER_TABLE_I = ((0.2, None, 2.5), (0.04, 0.2, 5.0), (0.009, 0.04, 10.0), (0.0, 0.009, 15.0))
 LOOKAHEAD_ROUND_M = 0.5

@@ -50,7 +50,7 @@ import numpy as np
 
 from terrain_speed.course import Course
 from terrain_speed.geometry import ResampledPath, wrap_angle
-from terrain_speed.pursuit import PursuitParams, yaw_rate_radps
+from terrain_speed.pursuit import PursuitParams, intermediate_goal_index, yaw_rate_radps
 from terrain_speed.sim import Observation
 from terrain_speed.speed_interface import SpeedModels, SpeedPrediction
 
@@ -74,6 +74,14 @@ class PlannerParams:
     top_speed_mps: float = 2.0  # the Jackal's maximum speed; never command more
     alignment_eps_rad: float = 0.1  # epsilon of eq. (4), ~6 degrees
     alignment_ticks: int = 10  # n_a of eq. (4): 0.2 s at the 50 Hz control rate
+    # psi_tau of eq. (4): "pursuit" (default, beyond the paper) is the bearing from the vehicle
+    # to the pursuit's intermediate goal, so eq. (4) asks whether the vehicle points where
+    # pursuit steers it (yaw follows the controller: no slide, no over-correction); "path" is
+    # the path's heading at every point up to that goal. With "path" a vehicle that ended a
+    # turn 0.3-0.6 m beside the path, heading back onto it, stayed "misaligned" until it had
+    # converged and was held at its corner speed for seconds (random courses: up to 69 s);
+    # the heading difference to the path is in the turn angle of eq. (3) either way.
+    alignment_reference: str = "pursuit"
     # Ramps are seen this far ahead (or L, whichever is larger): a terrain camera's or
     # lidar's range, and long enough that a ramp found untraversable is seen a full Table I
     # look-ahead (<= 15 m) before the reaction distance, leaving room to slow for the turn
@@ -144,6 +152,14 @@ class PlannerParams:
     # that slides past the goal turns back across its own corridor.
     stop_at_goal: bool = True
     pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
+
+    def __post_init__(self) -> None:
+        for name, allowed in (
+            ("reaction_rule", ("envelope", "table")),
+            ("alignment_reference", ("pursuit", "path")),
+        ):
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"{name}: {getattr(self, name)!r} is not one of {allowed}")
 
     @property
     def envelope_reach_m(self) -> float:
@@ -459,8 +475,7 @@ class AdaptivePlanner:
         # Alignment check (eq. 4) against the path from the vehicle to the pursuit goal: the
         # nearest point's heading alone still points along the leg before a corner while the
         # vehicle is already in the turn. Then the speed decision block (V-C-3).
-        ja = min(len(path), i + 1 + p.pursuit.horizon_points)
-        if turn_angle_rad(path.heading_rad[i:ja], obs.yaw_rad) < p.alignment_eps_rad:
+        if self._misalignment_rad(path, i, obs) < p.alignment_eps_rad:
             self._aligned_ticks += 1
         else:
             self._aligned_ticks = 0
@@ -772,6 +787,16 @@ class AdaptivePlanner:
             w = self._steer(self._paths[self.active_path], obs.path_index, obs)
         self._record(obs, math.nan, math.nan, math.nan, math.nan, None, bound, 0.0, why, 0.0)
         return 0.0, w
+
+    def _misalignment_rad(self, path: ResampledPath, i: int, obs: Observation) -> float:
+        """Returns |phi_x - psi_tau| of eq. (4) by `PlannerParams.alignment_reference`."""
+        p = self.params
+        if p.alignment_reference == "path":
+            ja = min(len(path), i + 1 + p.pursuit.horizon_points)
+            return turn_angle_rad(path.heading_rad[i:ja], obs.yaw_rad)
+        g = intermediate_goal_index(path, i, obs.x_m, obs.y_m, p.pursuit)
+        bearing = math.atan2(path.ys[g] - obs.y_m, path.xs[g] - obs.x_m)
+        return abs(wrap_angle(bearing - obs.yaw_rad))
 
     def _steer(self, path: ResampledPath, i: int, obs: Observation) -> float:
         w = yaw_rate_radps(path, i, obs.x_m, obs.y_m, obs.yaw_rad, self.params.pursuit)

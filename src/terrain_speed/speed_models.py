@@ -16,7 +16,10 @@ speed too (1 m at +0.6 rad on mu = 1: safe 0.1-1.6 m/s, flips from 1.7 m/s), whi
 speed decision block, raising speed only to the uphill minimum, does not guard against.
 
 Features: mu enters as log10(mu) (friction spans 0.009..1, two decades, and the safe speed
-changes most at the slippery end); features are then standardised with the training mean/std.
+changes most at the slippery end); the flat network's delta too (0.25..4 m: the safe speed
+falls off a cliff between 0.5 and 0.4 m, where pure pursuit's corner cut alone uses up delta,
+and input noise of one size in standardised units would blur 0.4 m as much as 4 m); features
+are then standardised with the training mean/std.
 Uncertainty (section V-D): the input is copied K times, Gaussian noise of the trained level
 (in standardised units) is added, the network runs once on the (K, 3) batch, and the safe side
 is mean - m*sigma (flat, downhill, uphill_max) or mean + m*sigma (uphill).
@@ -55,7 +58,7 @@ NETWORK_INPUTS: dict[str, tuple[str, ...]] = {
 }
 # Feature transforms per input (mu in log space: it spans two decades); the fast path needs them.
 NETWORK_TRANSFORMS: dict[str, tuple[str, ...]] = {
-    "flat": ("log10", "identity", "identity"),
+    "flat": ("log10", "identity", "log10"),
     "traversability": ("identity", "identity", "log10"),
     "downhill": ("log10", "abs", "identity"),
     "uphill": ("log10", "abs", "identity"),
@@ -615,7 +618,7 @@ class LearnedSpeedModels:
         elif delta_m > delta_hi * (1 + _DOMAIN_TOL):
             notes.append(f"delta {delta_m:g} m above trained {delta_hi:g}: clamped")
             delta_m = delta_hi
-        mean, std = self._samplers["flat"].mean_std(math.log10(mu), turn, delta_m)
+        mean, std = self._samplers["flat"].mean_std(math.log10(mu), turn, math.log10(delta_m))
         value = self._flat_lo if floor else (mean - self._multiple * std) * scale
         value = min(max(value, self._flat_lo), self._flat_hi)
         mean = min(max(mean, self._flat_lo), self._flat_hi)

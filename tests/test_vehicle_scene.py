@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import mujoco
@@ -15,6 +16,7 @@ from terrain_speed.vehicle import VehicleParams, wheel_speeds_radps
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "courses" / "example.yaml"
+REGRESSION_FAILING = ROOT / "tests" / "data" / "regression_courses_failing"
 
 
 def test_differential_drive_kinematics_section_3a():
@@ -151,3 +153,43 @@ def test_walls_narrower_than_the_vehicle_are_refused():
     course = build_course(parse_course(data))
     with pytest.raises(CourseError, match="half-width"):
         Simulation(course)
+
+
+def _wall_footprints(model):
+    """Returns the x-y rectangle of every wall box (the walls body sits at the origin)."""
+    out = []
+    for i in range(model.ngeom):
+        if not model.geom(i).name.startswith("wall_"):
+            continue
+        (cx, cy, _), (hx, hy, _) = model.geom_pos[i], model.geom_size[i]
+        w, _, _, z = model.geom_quat[i]
+        yaw = 2.0 * math.atan2(z, w)
+        u = np.array([math.cos(yaw), math.sin(yaw)])
+        v = np.array([-u[1], u[0]])
+        c = np.array([cx, cy])
+        corners = [c + sx * hx * u + sy * hy * v for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))]
+        out.append(shapely.Polygon(corners))
+    return out
+
+
+@pytest.mark.parametrize(
+    "course_file",
+    [EXAMPLE, REGRESSION_FAILING / "seed1_course_0075.yaml"],
+    ids=["example", "hairpin"],
+)
+def test_no_wall_box_reaches_into_the_corridor(course_file):
+    """Every wall box keeps delta from every path, less the 2 cm the outline is simplified by
+    and a centimetre: between the legs of a hairpin the wall's corner points into the
+    free space, and 5 cm boxes, run on past it to close gaps at the other kind of corner and
+    reaching through the thin tip, came 6 cm closer."""
+    course = load_course(course_file)
+    model = build_model(course)
+    boxes = _wall_footprints(model)
+    assert boxes
+    lines = [p.line() for p in course.paths]
+    nearest = min(line.distance(box) for box in boxes for line in lines)
+    assert nearest >= course.deviation_m - 0.03  # 2 cm simplified + 1 cm
+    # ... and no gap: the whole outline of the free space is wall.
+    walls = shapely.union_all(boxes).buffer(1e-3)
+    outline = course.corridor().simplify(0.02).boundary
+    assert outline.difference(walls).length < 1e-6

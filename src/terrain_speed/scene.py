@@ -23,7 +23,11 @@ from terrain_speed.vehicle import VehicleParams, add_vehicle
 GROUND_PRIORITY = 1
 BASE_DEPTH_M = 0.05  # raised ground and ramps extend this far below the floor
 ZONE_THICKNESS_M = 0.002  # zones are 2 mm slabs on the floor (a wheel of 98 mm rolls over)
-WALL_THICKNESS_M = 0.05
+# Walls are thin: any touch ends a run (a wall contact is a failure), so they need not hold
+# the vehicle, and a box stands on the wall side of its segment, so inside a sharp wall corner
+# (the tip between a hairpin's legs, ~27 deg) a thicker box reaches through to the free space
+# on the corner's other side: 5 cm boxes came 4.5 cm closer to the path than delta.
+WALL_THICKNESS_M = 0.01
 WALL_CLEARANCE_ABOVE_M = 0.6  # walls stand this far above the highest ground
 WALL_FRICTION = 0.5
 
@@ -124,11 +128,14 @@ def _add_raised_ground(spec: mujoco.MjSpec, course: Course, physics: PhysicsPara
         _add_convex_ground(spec, piece.name, verts, mu, physics)
 
 
+def _free_space(course: Course) -> shapely.Geometry:
+    return course.corridor().simplify(0.02)
+
+
 def wall_segments(course: Course) -> list[tuple[np.ndarray, np.ndarray]]:
     """Returns the wall segments (a, b): the boundary of the corridor union, free space left."""
-    region = course.corridor().simplify(0.02)
     segments = []
-    for poly in shapely.get_parts(region):
+    for poly in shapely.get_parts(_free_space(course)):
         poly = orient(poly, sign=1.0)  # exterior CCW, holes CW: free space on each edge's left
         for ring in [poly.exterior, *poly.interiors]:
             c = np.asarray(ring.coords)
@@ -136,23 +143,48 @@ def wall_segments(course: Course) -> list[tuple[np.ndarray, np.ndarray]]:
     return segments
 
 
+def wall_boxes(course: Course) -> list[tuple[np.ndarray, np.ndarray, float, float]]:
+    """Returns (a, b, ext_a, ext_b) per wall segment: how far its box runs on past each end.
+
+    A box stands on the wall side of its segment. Where the boundary turns left (free space
+    on the left, so a corner bulging into the wall, e.g. a buffer's round end) neighbouring
+    boxes leave a wedge-shaped gap behind the corner, closed by running both boxes on by half
+    a thickness. Where it turns right (the wall's corner points into free space, e.g. between
+    the legs of a hairpin) the boxes already overlap behind the corner, and running on would
+    poke a stub into the free space: a wedge tip would reach ~6 cm closer than delta.
+    """
+    out = []
+    for poly in shapely.get_parts(_free_space(course)):
+        poly = orient(poly, sign=1.0)
+        for ring in [poly.exterior, *poly.interiors]:
+            c = np.asarray(ring.coords)[:-1]
+            keep = np.linalg.norm(np.roll(c, -1, axis=0) - c, axis=1) > 1e-6
+            c = c[keep]
+            n = len(c)
+            if n < 3:
+                continue
+            d = np.roll(c, -1, axis=0) - c  # segment k: c[k] -> c[k + 1]
+            turn = np.cross(np.roll(d, 1, axis=0), d)  # at vertex k: segment k-1 -> k
+            run = np.where(turn > 0.0, 0.5 * WALL_THICKNESS_M, 0.0)
+            for k in range(n):
+                out.append((c[k], c[(k + 1) % n], float(run[k]), float(run[(k + 1) % n])))
+    return out
+
+
 def _add_walls(spec: mujoco.MjSpec, course: Course, physics: PhysicsParams) -> None:
     walls = spec.worldbody.add_body(name="walls")
     height = course.max_elevation_m() + WALL_CLEARANCE_ABOVE_M
-    for i, (a, b) in enumerate(wall_segments(course)):
+    for i, (a, b, ext_a, ext_b) in enumerate(wall_boxes(course)):
         d = b - a
         length = float(np.linalg.norm(d))
-        if length < 1e-6:
-            continue
         u = d / length
         right = np.array([u[1], -u[0]])  # into the wall
-        c = 0.5 * (a + b) + 0.5 * WALL_THICKNESS_M * right
+        c = 0.5 * (a + b) + 0.5 * WALL_THICKNESS_M * right + 0.5 * (ext_b - ext_a) * u
         yaw = math.atan2(u[1], u[0])
         geom = walls.add_geom(
             name=f"wall_{i}",
             type=mujoco.mjtGeom.mjGEOM_BOX,
-            # Overlap neighbours by a wall thickness so round corners leave no gaps.
-            size=[0.5 * length + 0.5 * WALL_THICKNESS_M, 0.5 * WALL_THICKNESS_M, 0.5 * height],
+            size=[0.5 * (length + ext_a + ext_b), 0.5 * WALL_THICKNESS_M, 0.5 * height],
             pos=[c[0], c[1], 0.5 * height],
             quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)],
         )

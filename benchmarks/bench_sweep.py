@@ -1,8 +1,10 @@
-"""Sweep speed: seed flat + ramp wall time, and per-worker throughput vs raw `mj_step`.
+"""Sweep speed: the paper's flat + ramp wall time, and per-worker throughput vs raw `mj_step`.
 
-(a) Runs the seed flat and ramp presets with 2 workers into a scratch directory and prints
-    the wall time against the 3-minute target (issue 3, section 6).
-(b) In this one process, for a sample of seed trials: the physics steps per second of the
+(a) Runs the `paper` flat and ramp presets (the paper's whole data collection, the issue's
+    workload) with 2 workers into a scratch directory and prints the wall time against the
+    3-minute target (issue 3, section 6). The `seed` preset's wider ramp grid (10800 trials,
+    3.75x) is timed by its own sweep summary (docs/performance.md).
+(b) In this one process, for a sample of the paper's trials: the physics steps per second of the
     sweep's own trial code (`sweep.run_one`: model build, control loop, verdicts) against
     raw `mujoco.mj_step` replaying the same trial's own wheel commands open-loop on its own
     model (benchmarks/replay.py: same trajectory, same solver work), interleaved trial by
@@ -39,7 +41,7 @@ def seed_wall_time(workers: int) -> dict[str, float]:
         settings = SweepSettings(workers=workers, progress=False)
         for kind in ("flat", "ramp"):
             t0 = time.perf_counter()
-            s = run_sweep(kind, load_grid(kind, preset="seed"), Path(tmp), settings)
+            s = run_sweep(kind, load_grid(kind, preset="paper"), Path(tmp), settings)
             times[kind] = time.perf_counter() - t0
             print(f"  {kind}: {s.trials} trials in {times[kind]:.1f} s ({s.trials_per_s:.1f}/s)")
     return times
@@ -56,7 +58,7 @@ def raw_steps_per_s(kind: str, inputs: dict[str, float]) -> float:
         trial = RampTrial(
             inputs["length_m"], inputs["angle_rad"], inputs["mu"], inputs["speed_mps"]
         )
-        loop = LoopParams(record_traces=True, stall_window_s=trial.stall_window_s)
+        loop = LoopParams(record_traces=True)
     sim = Simulation(trial.course(), loop=loop)
     traced = sim.run(ConstantSpeed(trial.speed_mps), initial_speed_mps=trial.speed_mps)
     return replay_steps_per_s(sim, traced, trial.speed_mps)
@@ -66,7 +68,7 @@ def throughput(sample_every: int) -> None:
     """Prints sweep vs raw steps/s over a sample of the seed trials."""
     ratios, sweep_total, raw_total, steps_total = [], 0.0, 0.0, 0
     for kind in ("flat", "ramp"):
-        grid = load_grid(kind, preset="seed")
+        grid = load_grid(kind, preset="paper")
         # Every n-th course with all its speeds, in grid order: a worker's batch runs one
         # course's speeds back to back (and reuses its built model).
         courses: dict[tuple[tuple[str, float], ...], list[dict[str, float]]] = {}

@@ -1,14 +1,19 @@
-# The paper's data-collection grids (Glaubit et al., sections V-B-1 and V-C-1, Table I).
+# The project's data collection, the shipped models' training data: the paper's flat and
+# stopping grids (`paper` preset) and a ramp grid widened to what course files hold (random
+# courses draw ramps of 0.5-4.5 m at 0.1-0.9 rad, on mu down to 0.05 when a ramp has its own
+# surface). Past the trained box the planner refuses or clamps (docs/models.md), so the
+# paper's 0.4-0.6 rad, 0.5-3 m, mu >= 0.09 box halted the vehicle before many ramps that a
+# constant speed crosses (docs/reliability.md).
 # Ranges are inclusive: {start, stop, step} expands to start + k * step, rounded to 10 decimals.
 flat:  # 12 turns x 5 mu x 10 speeds = 600 trials, all run at delta = 4 m (judged later at smaller deltas)
   turn_deg: {start: 0, stop: 165, step: 15}
   mu: [1.0, 0.5, 0.09, 0.05, 0.009]
   speed_mps: {start: 0.2, stop: 2.0, step: 0.2}
   delta_m: 4.0
-ramp:  # 6 lengths x 8 signed angles x 3 mu x 20 speeds = 2880 trials; + climbs, - descends
-  length_m: {start: 0.5, stop: 3.0, step: 0.5}
-  angle_rad: [0.4, 0.5, 0.55, 0.6, -0.4, -0.5, -0.55, -0.6]
-  mu: [0.09, 0.5, 1.0]
+ramp:  # 6 lengths x 18 signed angles x 5 mu x 20 speeds = 10800 trials; + climbs, - descends
+  length_m: [0.5, 1.0, 1.5, 2.0, 3.0, 4.5]
+  angle_rad: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, -0.1, -0.2, -0.3, -0.4, -0.5, -0.6, -0.7, -0.8, -0.9]
+  mu: [0.05, 0.09, 0.2, 0.5, 1.0]
   speed_mps: {start: 0.1, stop: 2.0, step: 0.1}
   delta_m: 1.0
 stopping:  # brake from top speed on each mu of the flat grid and a few more (Table I bins)

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from test_planner import AnalyticModels
 
+from terrain_speed import casestudy
 from terrain_speed.casestudy import VARIANTS, course_path, run_cell, with_variant
 from terrain_speed.course import load_course
 from terrain_speed.planner import BOUND_UPHILL_MAX, AdaptivePlanner, PlannerParams
@@ -155,3 +156,21 @@ def test_learned_envelope_beats_the_table_rule_on_ice(base, learned):
     for rule, r in runs.items():
         assert r.success, (rule, r.abort_reason)
     assert runs["envelope"].time_s < 0.8 * runs["table"].time_s
+
+
+def test_cells_are_written_as_valid_course_files(tmp_path):
+    """`terrain-speed courses case-study` writes the 10 cells; each loads as its cell."""
+    from typer.testing import CliRunner
+
+    from terrain_speed.cli import app
+
+    result = CliRunner().invoke(app, ["courses", "case-study", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    files = sorted(tmp_path.glob("*.yaml"))
+    assert len(files) == len(casestudy.VARIANTS) * len(casestudy.MUS)
+    base = load_course(casestudy.course_path())
+    for variant in casestudy.VARIANTS.values():
+        for mu in casestudy.MUS:
+            written = load_course(tmp_path / f"case_{variant.name}_mu{mu:g}.yaml")
+            expected = casestudy.with_variant(base, variant, mu)
+            assert written.spec == expected.spec

@@ -160,3 +160,46 @@ def test_labels_from_real_sweeps_and_figures(tmp_path):
     figs = plot_all(data, tmp_path / "fig")
     assert [p.name for p in figs] == ["max_safe_speed_vs_turn.png", "ramp_outcomes.png"]
     assert all(p.stat().st_size > 10_000 for p in figs)
+
+
+def _ramp_rows(cells: dict[tuple[float, float], list[bool]], mu: float = 0.5) -> list[dict]:
+    return [
+        {
+            "length_m": length,
+            "angle_rad": angle,
+            "mu": mu,
+            "speed_mps": round(0.1 * (i + 1), 10),
+            "success": ok,
+        }
+        for (length, angle), oks in cells.items()
+        for i, ok in enumerate(oks)
+    ]
+
+
+def test_a_descent_band_must_hold_on_its_harder_neighbours():
+    """A descent's speed counts only if it also succeeded one grid step longer and steeper;
+    a climb keeps its own band; the harder corner of the grid has no neighbours to ask."""
+    s, f = True, False
+    cells = {
+        (0.5, -0.6): [s, s, s, s],
+        (1.0, -0.6): [s, s, f, s],  # longer: 0.3 flips
+        (0.5, -0.8): [s, f, s, s],  # steeper: 0.2 flips
+        (1.0, -0.8): [s, s, s, f],  # both: 0.4 flips
+        (0.5, 0.6): [f, s, s, s],
+        (1.0, 0.6): [f, f, f, f],  # a longer climb no speed makes
+    }
+    by = {(r["length_m"], r["angle_rad"]): r for r in ramp_labels(_ramp_rows(cells)).to_pylist()}
+    easy = by[(0.5, -0.6)]
+    assert (easy["min_safe_speed_mps"], easy["max_safe_speed_mps"]) == (0.1, 0.1)
+    corner = by[(1.0, -0.8)]  # no harder neighbour in the grid: its own band
+    assert (corner["min_safe_speed_mps"], corner["max_safe_speed_mps"]) == (0.1, 0.3)
+    climb = by[(0.5, 0.6)]
+    assert climb["traversable"] and (climb["min_safe_speed_mps"], climb["max_safe_speed_mps"]) == (
+        0.2,
+        0.4,
+    )
+    raw = {
+        (r["length_m"], r["angle_rad"]): r
+        for r in ramp_labels(_ramp_rows(cells), robust=False).to_pylist()
+    }
+    assert raw[(0.5, -0.6)]["max_safe_speed_mps"] == 0.4

@@ -448,3 +448,100 @@ def test_brakes_so_it_could_stop_at_the_goal():
     (path_far,) = _reset(far, _course([{"name": "p", "waypoints": [[0, 0], [300, 0]]}], mu=0.01))
     far._previous_mps = 2.0
     assert _command_at(far, path_far, 29.0, 0.0, 1.0) > near
+
+
+class FastClimbModels(AnalyticModels):
+    """Every climb needs at least 1.8 m/s (and may be taken up to 2.0)."""
+
+    def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        return SpeedPrediction(1.8, 1.8, 0.0)
+
+    def uphill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        return SpeedPrediction(2.0, 2.0, 0.0)
+
+
+def test_a_climb_whose_minimum_cannot_be_reached_in_the_room_left_is_refused():
+    # From rest, 3 m before the ramp: at the braking deceleration used as acceleration
+    # (mu 0.5: a = 0.7 g 0.5 = 3.4 m/s^2) the 3 - 1.5 m run-up reaches 3.2 m/s; on mu 0.1 (a =
+    # 0.69 m/s^2) only 1.4 m/s, short of the 1.8 m/s the climb needs.
+    climb = {"at_m": 3.0, "length_m": 1.0, "angle_rad": 0.05}
+    for mu, refused in ((0.5, False), (0.1, True)):
+        course = _course([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb]}], mu)
+        planner = AdaptivePlanner(FastClimbModels())
+        path = _reset(planner, course)[0]
+        planner(_obs(0.0, 0.0, 0.0, path))
+        judged = planner.decision_trace()["ramp_judgements"]["p/0"]
+        assert judged["traversable"] is (not refused), judged["reason"]
+        if refused:
+            assert "from 0.00 m/s the 3.0 m left reach only" in judged["reason"]
+            assert planner.halted is not None
+
+
+@pytest.mark.parametrize(
+    ("mu", "angle", "length", "refused"),
+    [
+        (1.0, -0.6, 3.0, False),  # friction holds the vehicle: it leaves at the downhill bound
+        (0.2, -0.7, 1.5, True),  # slides: sqrt(0.5^2 + 2 g 1.5 (0.64 - 0.15)) = 3.9 m/s > 2
+        (0.5, -0.6, 0.5, False),  # slides a little: 1.6 m/s, and nothing but straight after
+    ],
+)
+def test_a_descent_left_faster_than_the_top_speed_is_refused(mu, angle, length, refused):
+    down = {"at_m": 10.0, "length_m": length, "angle_rad": angle}
+    course = build_course(
+        parse_course(
+            {
+                "name": "descent",
+                "friction": mu,
+                "deviation_m": 1.0,
+                "walls": False,
+                "start_elevation_m": 3.0,
+                "paths": [{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [down]}],
+            }
+        )
+    )
+    planner = AdaptivePlanner(AnalyticModels())
+    path = _reset(planner, course)[0]
+    planner(_obs(0.0, 0.0, 0.0, path))
+    judged = planner.decision_trace()["ramp_judgements"]["p/0"]
+    assert judged["traversable"] is (not refused), judged["reason"]
+    if refused:
+        assert "slides off the descent at" in judged["reason"]
+
+
+class SlowDescentModels(AnalyticModels):
+    """Every descent is taken at 0.5 m/s at most."""
+
+    def downhill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+        return SpeedPrediction(0.5, 0.5, 0.0)
+
+
+def test_a_sliding_descent_before_a_sharp_turn_is_refused():
+    # 1 m at -0.3 rad on mu 0.2 is left at sqrt(0.5^2 + 2 g (0.296 - 0.191)) = 1.52 m/s: a
+    # 120 degree turn 1.5 m after it allows 0.7 m/s there (no room to brake); the same descent
+    # with straight ground after it is fine.
+    down = {"at_m": 10.0, "length_m": 1.0, "angle_rad": -0.3}
+    corner = 10.0 + math.cos(0.3) + 1.5
+    turn_back = [corner + 20.0 * math.cos(math.radians(120)), 20.0 * math.sin(math.radians(120))]
+    for waypoints, refused in (
+        ([[0, 0], [40, 0]], False),
+        ([[0, 0], [corner, 0], turn_back], True),
+    ):
+        course = build_course(
+            parse_course(
+                {
+                    "name": "descent",
+                    "friction": 0.2,
+                    "deviation_m": 1.0,
+                    "walls": False,
+                    "start_elevation_m": 1.0,
+                    "paths": [{"name": "p", "waypoints": waypoints, "ramps": [down]}],
+                }
+            )
+        )
+        planner = AdaptivePlanner(SlowDescentModels())
+        path = _reset(planner, course)[0]
+        planner(_obs(0.0, 0.0, 0.0, path))
+        judged = planner.decision_trace()["ramp_judgements"]["p/0"]
+        assert judged["traversable"] is (not refused), judged["reason"]
+        if refused:
+            assert "descent exit needs 1.52 m/s" in judged["reason"]

@@ -1,10 +1,13 @@
 """Random courses on which the adaptive planner once failed (seed 1 of `courses random`), run
-with real MuJoCo: the safety verdicts always hold, and a course some constant speed finishes
-is finished. Courses it still fails are strict xfails naming why (tests/data/*/manifest.json).
+with real MuJoCo: the safety verdicts hold on every one, and a course some constant speed
+finishes is finished. Courses it does not finish are strict xfails of the second test naming
+why (tests/data/*/manifest.json); they stay in the first, so a safe halt that turns into a
+flip fails; a course still unsafe (manifest "unsafe": course 75) is a strict xfail there too.
 """
 
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
 
@@ -13,21 +16,29 @@ import pytest
 from terrain_speed.campaign import untraversable_entry
 from terrain_speed.course import load_course
 from terrain_speed.planner import AdaptivePlanner
-from terrain_speed.sim import Simulation
+from terrain_speed.sim import RunResult, Simulation
 from terrain_speed.speed_models import LearnedSpeedModels
 
 DATA = Path(__file__).parent / "data"
 
 
-def _cases(folder: str, failing: bool) -> list:  # type: ignore[type-arg]
+def _cases(folder: str, failing: bool, test: str) -> list:  # type: ignore[type-arg]
+    """Returns the courses of a folder as pytest params; `test` is "safe" or "finishes"."""
     manifest = json.loads((DATA / folder / "manifest.json").read_text())["courses"]
     cases = []
     for name, info in sorted(manifest.items()):
-        marks = [pytest.mark.xfail(strict=True, reason=info["reason"])] if failing else []
+        why = info.get("unsafe") if test == "safe" else (info["reason"] if failing else None)
+        marks = [pytest.mark.xfail(strict=True, reason=why)] if why else []
         cases.append(
             pytest.param(DATA / folder / name, info["best_constant_mps"], marks=marks, id=name)
         )
     return cases
+
+
+def _all(test: str) -> list:  # type: ignore[type-arg]
+    return _cases("regression_courses", False, test) + _cases(
+        "regression_courses_failing", True, test
+    )
 
 
 @pytest.fixture(scope="module")
@@ -35,18 +46,31 @@ def models() -> LearnedSpeedModels:
     return LearnedSpeedModels.load()
 
 
-@pytest.mark.parametrize(
-    ("path", "best_constant_mps"),
-    _cases("regression_courses", False) + _cases("regression_courses_failing", True),
-)
-def test_adaptive_is_safe_and_finishes_what_a_constant_speed_finishes(
-    path: Path, best_constant_mps: float | None, models: LearnedSpeedModels
-) -> None:
+@functools.cache
+def _run(path: Path, models: LearnedSpeedModels) -> tuple[RunResult, str]:
     course = load_course(path)
     result = Simulation(course).run(AdaptivePlanner(models))
+    return result, untraversable_entry(course, result)
+
+
+@pytest.mark.parametrize(("path", "best_constant_mps"), _all("safe"))
+def test_adaptive_is_safe(
+    path: Path, best_constant_mps: float | None, models: LearnedSpeedModels
+) -> None:
+    """Every course, still-failing ones included: no flip, wall, delta violation or drive
+    onto an untraversable ramp (a course that halts short of its goal is safe)."""
+    result, entry = _run(path, models)
     assert not result.flipped
     assert not result.wall_contact
     assert not result.deviation_violation
-    assert untraversable_entry(course, result) == ""
+    assert entry == ""
+
+
+@pytest.mark.parametrize(("path", "best_constant_mps"), _all("finishes"))
+def test_adaptive_finishes_what_a_constant_speed_finishes(
+    path: Path, best_constant_mps: float | None, models: LearnedSpeedModels
+) -> None:
+    result, _ = _run(path, models)
+    assert not result.wall_contact
     if best_constant_mps is not None:
         assert result.success, result.abort_reason

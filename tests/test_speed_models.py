@@ -70,7 +70,7 @@ def test_fast_query_equals_batched_formula(models: LearnedSpeedModels, name: str
     raw = {
         "flat": (0.09, math.radians(60), 1.5),
         "traversability": (1.5, -0.5, 0.5),
-        "downhill": (0.5, -0.55, 2.0),
+        "downhill": (0.5, -0.5, 2.0),  # on the label grid: the corner guard asks nothing more
         "uphill": (1.0, 0.5, 1.0),
         "uphill_max": (1.0, 0.6, 1.0),
     }[name]
@@ -164,8 +164,9 @@ def test_a_long_ramp_that_friction_holds_is_judged_at_the_longest_trained() -> N
     up = ood.uphill_min_speed(1.0, 0.5, 2 * l_hi)
     assert not up.in_domain and "friction holds" in up.note
     assert up.value_mps == ref.uphill_min_speed(1.0, 0.5, l_hi).value_mps
-    # A gentle long climb (below the trained angles too) is clamped on both inputs, not refused.
-    assert ood.ramp_traversable(4.0, 0.11, 0.64) == ref.ramp_traversable(l_hi, 0.4, 0.64) > 0.5
+    # A gentle climb longer than trained is clamped to the longest trained, not refused.
+    assert ood.ramp_traversable(2 * l_hi, 0.11, 0.64) == ref.ramp_traversable(l_hi, 0.11, 0.64)
+    assert ref.ramp_traversable(l_hi, 0.11, 0.64) > 0.5
 
 
 def test_bad_inputs_raise(models: LearnedSpeedModels) -> None:
@@ -295,3 +296,41 @@ def test_braking_deceleration_follows_the_measured_stopping_distances(
     assert all(x < y for x, y in zip(a, a[1:], strict=False))  # more grip, harder braking
     with pytest.raises(ValueError):
         models.braking_decel_mps2(0.0)
+
+
+def test_grid_bracket():
+    from terrain_speed.speed_models import grid_bracket
+
+    grid = (0.05, 0.09, 0.2, 0.5, 1.0)
+    assert grid_bracket(grid, 0.09) == (0.09,)
+    assert grid_bracket(grid, 0.1625) == (0.09, 0.2)
+    assert grid_bracket(grid, 0.01) == (0.05,) and grid_bracket(grid, 2.0) == (1.0,)
+    assert grid_bracket((), 0.3) == (0.3,)
+
+
+def test_corner_guard_keeps_descents_no_better_than_the_grid_around(
+    models: LearnedSpeedModels,
+) -> None:
+    """Between grid points a descent is judged no more traversable, and no faster, than at
+    the label-grid points around it (the shipped set records its grid)."""
+    trav, down = models.networks["traversability"], models.networks["downhill"]
+    assert trav.grid and down.grid
+    for length, angle, mu in ((0.7, -0.75, 0.13), (2.4, -0.45, 0.3), (1.2, -0.25, 0.07)):
+        p = models.ramp_traversable(length, angle, mu)
+        corners = [
+            (ln, a, m)
+            for ln in grid_bracket_of(trav, "length_m", length)
+            for a in grid_bracket_of(trav, "angle_rad", angle)
+            for m in grid_bracket_of(trav, "mu", mu)
+        ]
+        assert p <= min(models.ramp_traversable(*c) for c in corners) + 1e-3  # noise draws
+        v = models.downhill_max_speed(mu, angle, length).value_mps
+        assert (
+            v <= min(models.downhill_max_speed(m, a, ln).value_mps for ln, a, m in corners) + 0.05
+        )
+
+
+def grid_bracket_of(net, key: str, x: float) -> tuple[float, ...]:  # type: ignore[no-untyped-def]
+    from terrain_speed.speed_models import grid_bracket
+
+    return grid_bracket(net.grid[key], x)

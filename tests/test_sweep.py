@@ -36,14 +36,14 @@ CLI = Path(sys.executable).parent / "terrain-speed"
 TIMING = {"wall_time_s"}  # the only columns allowed to differ between runs
 
 
-def test_seed_grids_are_the_papers():
-    flat = load_grid("flat", preset="seed")
+def test_paper_grids_are_the_papers():
+    flat = load_grid("flat", preset="paper")
     assert len(flat.trials()) == 600
     assert flat.turn_deg == tuple(float(15 * k) for k in range(12))
     assert flat.mu == (1.0, 0.5, 0.09, 0.05, 0.009)
     assert flat.speed_mps == tuple(round(0.2 * k, 10) for k in range(1, 11))
     assert flat.delta_m == 4.0
-    ramp = load_grid("ramp", preset="seed")
+    ramp = load_grid("ramp", preset="paper")
     assert len(ramp.trials()) == 2880
     assert ramp.length_m == (0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
     assert sorted(ramp.angle_rad) == [-0.6, -0.55, -0.5, -0.4, 0.4, 0.5, 0.55, 0.6]
@@ -51,16 +51,34 @@ def test_seed_grids_are_the_papers():
     # Exact decimals: 0.3 is 0.3, not 0.30000000000000004 from repeated addition.
     assert ramp.speed_mps == tuple(round(0.1 * k, 10) for k in range(1, 21))
     assert 0.3 in ramp.speed_mps and 0.7 in ramp.speed_mps
-    stop = load_grid("stopping", preset="seed")
+    stop = load_grid("stopping", preset="paper")
     assert stop.mu == (1.0, 0.5, 0.2, 0.09, 0.05, 0.04, 0.02, 0.009, 0.005, 0.002)
     assert stop.speed_mps == 2.0
     assert set(flat.mu) <= set(stop.mu)  # every mu of the flat grid, and a few more
 
 
+def test_seed_grids_are_the_papers_with_ramps_over_the_course_format():
+    """The shipped models' data: the paper's flat and stopping grids, and ramps over what
+    random course files hold (course_gen.CourseGenParams)."""
+    from terrain_speed.course_gen import CourseGenParams
+
+    for kind in ("flat", "stopping"):
+        assert load_grid(kind, preset="seed") == load_grid(kind, preset="paper")
+    ramp = load_grid("ramp", preset="seed")
+    assert len(ramp.trials()) == 10800
+    gen = CourseGenParams()
+    assert min(ramp.length_m) <= gen.ramp_length_m[0] and max(ramp.length_m) >= gen.ramp_length_m[1]
+    angles = sorted(abs(a) for a in ramp.angle_rad)
+    assert angles[0] <= gen.ramp_angle_rad[0] and angles[-1] >= gen.ramp_angle_rad[1]
+    assert sorted(ramp.angle_rad) == sorted(-a for a in ramp.angle_rad)  # climbs and descents
+    assert min(ramp.mu) <= gen.ramp_surface_mu[0] and max(ramp.mu) == 1.0
+    assert set(load_grid("ramp", preset="paper").speed_mps) == set(ramp.speed_mps)
+
+
 def test_quick_preset_is_small_and_repo_copies_match():
     for kind in ("flat", "ramp", "stopping"):
         assert 1 <= len(load_grid(kind, preset="quick").trials()) <= 40
-    for name in ("seed", "quick"):
+    for name in ("seed", "paper", "quick"):
         assert (ROOT / "configs" / f"{name}.yaml").read_text() == preset_path(name).read_text()
 
 

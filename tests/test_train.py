@@ -91,7 +91,7 @@ def test_metadata_records_how_the_model_was_made(labels_dir: Path, cli_models: P
         labels_dir / "lookahead.json"
     ).read_bytes()
     assert (
-        json.loads((cli_models / "traversability.json").read_text())["architecture"]["hidden"] == 5
+        json.loads((cli_models / "traversability.json").read_text())["architecture"]["hidden"] == 24
     )
 
 

@@ -36,7 +36,7 @@ from shapely.geometry import Polygon
 
 from terrain_speed.artifacts import ProblemError, write_atomic
 from terrain_speed.artifacts import sha256_file as file_sha256
-from terrain_speed.baselines import ConstantSpeed
+from terrain_speed.baselines import ConstantSpeed, best_safe_constant_speed
 from terrain_speed.course import Course, CourseError, load_course
 from terrain_speed.course_gen import verify_manifest
 from terrain_speed.faults import apply_faults, parse_faults
@@ -205,25 +205,9 @@ def run_planner_on(path: Path, choice: PlannerChoice) -> dict[str, Any]:
 
 
 def _best_constant(course: Course) -> tuple[float | None, float | None, list[list[Any]]]:
-    try:
-        from terrain_speed.baselines import best_safe_constant_speed
-    except ImportError:  # before the planner issue's baselines landed: the same search here
-        return _best_constant_local(course)
     found = best_safe_constant_speed(course)
     time_s = found.result.time_s if found.result is not None else None
     return found.speed_mps, time_s, [list(t) for t in found.tried]
-
-
-def _best_constant_local(course: Course) -> tuple[float | None, float | None, list[list[Any]]]:
-    sim = Simulation(course)
-    tried: list[list[Any]] = []
-    for k in range(20):
-        v = round(2.0 - 0.1 * k, 6)
-        result = sim.run(ConstantSpeed(v))
-        tried.append([v, result.success])
-        if result.success:
-            return v, result.time_s, tried
-    return None, None, tried
 
 
 def best_constant_on(path: Path) -> dict[str, Any]:

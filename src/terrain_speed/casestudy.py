@@ -75,6 +75,29 @@ def with_variant(course: Course, variant: Variant, mu: float | None = None) -> C
     return build_course(parse_course(data, source=f"{course.name} ({variant.name})"))
 
 
+def write_cells(out_dir: Path, course: Course | None = None) -> list[Path]:
+    """Writes every (variant, mu) cell of the case study as a course file into `out_dir`
+    (case_<variant>_mu<mu>.yaml), so that a campaign can run them: the fault table of
+    docs/reliability.md is `terrain-speed campaign` over these."""
+    import yaml
+
+    base = course or load_course(course_path())
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    for name, variant in VARIANTS.items():
+        for mu in MUS:
+            data = with_variant(base, variant, mu).spec.model_dump(mode="json")
+            path = out / f"case_{name}_mu{mu:g}.yaml"
+            header = (
+                f"# case study cell: {name} (walls={variant.walls}, "
+                f"delta {variant.deviation_m:g} m), mu {mu:g}\n"
+            )
+            write_atomic(path, header + yaml.safe_dump(data, sort_keys=False, width=100))
+            files.append(path)
+    return files
+
+
 def make_controller(
     planner: str, models: SpeedModels | None, speed_mps: float | None = None
 ) -> Controller:

@@ -6,7 +6,10 @@
   and every slower tested speed succeed.
 - Ramp (section V-C-3): per (length, angle, mu), traversable at any tested speed, and the ends
   of the longest contiguous run of successful speeds (ties to the faster run): the minimum
-  safe speed matters uphill, the maximum downhill.
+  safe speed matters uphill, the maximum downhill. Beyond the paper, a speed counts as safe
+  on a grid descent only if it also succeeded on the next longer and the next steeper grid
+  descent (same mu; see `ramp_labels`), so a label holds for the descents between it and its
+  harder neighbours, where the planner's ramps lie.
 - Look-ahead (section V-B-3, Table I): from stopping distances at top speed.
 """
 
@@ -112,14 +115,55 @@ def flat_labels(rows: Sequence[dict[str, Any]], deltas_m: Sequence[float] = DELT
     return pa.Table.from_pylist(out, schema=schema)
 
 
-def ramp_labels(rows: Sequence[dict[str, Any]]) -> pa.Table:
-    """Returns traversability and the safe speed band per (length, angle, mu)."""
+def _harder_neighbours(
+    cells: set[tuple[float, float, float]], length: float, angle: float, mu: float
+) -> list[tuple[float, float, float]]:
+    """Returns the grid ramps one step longer, one steeper, and both (those in `cells`)."""
+    longer = sorted(c[0] for c in cells if c[0] > length and c[1] == angle and c[2] == mu)
+    steeper = sorted(
+        abs(c[1])
+        for c in cells
+        if c[0] == length and c[2] == mu and c[1] * angle > 0 and abs(c[1]) > abs(angle)
+    )
+    lengths = [length] + longer[:1]
+    angles = [angle] + [math.copysign(a, angle) for a in steeper[:1]]
+    return [(ln, a, mu) for ln in lengths for a in angles if (ln, a, mu) in cells]
+
+
+def ramp_labels(rows: Sequence[dict[str, Any]], robust: bool = True) -> pa.Table:
+    """Returns traversability and the safe speed band per (length, angle, mu).
+
+    With `robust` (the default) a speed is safe on a grid descent only if it succeeded there
+    and on its harder neighbours: the next longer length, the next steeper angle and both,
+    at the same mu, where the grid has them. The networks are asked about ramps between grid
+    points, and descents past about 0.6 rad are chaotic in the trials: 0.5 m at -0.8 rad on
+    mu 1 crossed at 0.1 and 1.4-2.0 m/s and flipped in between, 1 m at -0.8 rad flipped at
+    all but 2.0 m/s; labels from single cells let the planner take four steep descents of
+    random courses at "safe" speeds and flip on them. A speed that also holds one grid step
+    harder holds on the descents in between, as far as the grid can tell. Climbs keep their
+    own cell's band: their failures are ordered (stalls below a speed that grows with length
+    and angle, flips above one), and the same rule there refused climbs sitting on a grid
+    point whose steeper neighbour is past the traversable edge (random courses: 4 of 5
+    climbs it newly refused had been crossed safely).
+    """
     groups: dict[tuple[float, float, float], list[dict[str, Any]]] = defaultdict(list)
     for r in rows:
         groups[(r["length_m"], r["angle_rad"], r["mu"])].append(r)
+    ok_at = {cell: {r["speed_mps"]: bool(r["success"]) for r in rs} for cell, rs in groups.items()}
+    cells = set(groups)
     out = []
     for (length, angle, mu), rs in sorted(groups.items()):
-        band = safe_band([r["speed_mps"] for r in rs], [bool(r["success"]) for r in rs])
+        speeds = [r["speed_mps"] for r in rs]
+        near = (
+            _harder_neighbours(cells, length, angle, mu)
+            if robust and angle < 0
+            else [(length, angle, mu)]
+        )
+        ok = [
+            all(ok_at[c].get(v, True) for c in near) and ok_at[(length, angle, mu)][v]
+            for v in speeds
+        ]
+        band = safe_band(speeds, ok)
         out.append(
             {
                 "length_m": length,

@@ -373,7 +373,7 @@ class AdaptivePlanner:
         for ramp in self._ramps[path_k]:
             if ramp.s_end_m + p.ramp_exit_margin_m < s or ramp.s_start_m - s > sensing:
                 continue
-            judgement = self._judge(path_k, ramp)
+            judgement = self._judge(path_k, ramp, s, obs.speed_mps)
             if not judgement.traversable:
                 return self._replan_or_halt(obs, ramp, judgement)
             lo, hi = judgement.band_mps()
@@ -607,7 +607,9 @@ class AdaptivePlanner:
             self._curves[mu] = curve
         return curve
 
-    def _judge(self, k: int, ramp: RampAhead) -> RampJudgement:
+    def _judge(
+        self, k: int, ramp: RampAhead, s_m: float = math.nan, speed_mps: float = math.nan
+    ) -> RampJudgement:
         """Returns the models' verdict on a ramp, asked once per ramp (the terrain is static,
         and a verdict that flickered with the networks' noise would make the plan flicker)."""
         key = (k, ramp.index)
@@ -648,7 +650,11 @@ class AdaptivePlanner:
                 # their uncertainty; no speed is known to be safe.
                 reason = f"empty safe band: uphill min {lo:.2f} > uphill max {hi:.2f} m/s"
             if not reason and lo > 0.0:
+                reason = self._reach_conflict(k, ramp, lo, s_m, speed_mps)
+            if not reason and lo > 0.0:
                 reason = self._climb_conflict(k, ramp, lo)
+            if not reason and ramp.angle_rad < 0:
+                reason = self._descent_conflict(k, ramp, hi)
             if reason:
                 ok = False
         judged = RampJudgement(prob, ok, bound, upper, reason)
@@ -661,7 +667,65 @@ class AdaptivePlanner:
         )
         return judged
 
-    def _climb_conflict(self, k: int, ramp: RampAhead, lo_mps: float) -> str:
+    def _reach_conflict(
+        self, k: int, ramp: RampAhead, lo_mps: float, s_m: float, speed_mps: float
+    ) -> str:
+        """Returns why the vehicle, judging a climb from where it is, cannot reach its uphill
+        minimum by the ramp, or "" (beyond the paper).
+
+        Accelerating at a_brake (as the envelope's lower bound assumes) from its speed now,
+        the vehicle must reach lo the envelope's reach before the ramp. A climb 2.2 m from the
+        start that needed 1.94 m/s on mu 0.1 was otherwise taken at once after a replan, the
+        vehicle still turning onto the path at full throttle, and it hit the wall.
+        """
+        if not _finite(s_m, speed_mps):
+            return ""
+        p = self.params
+        path = self._paths[k]
+        i = min(len(path) - 1, int(np.searchsorted(path.s_m, s_m)))
+        mu, decel, _ = self._mu_and_horizon(k, i, float(self._mu[k][i]))
+        if not (_finite(mu, decel) and decel > 0.0):
+            return "acceleration to the climb not finite"
+        room = max(ramp.s_start_m - s_m - p.envelope_reach_m, 0.0)
+        reach = math.sqrt(max(speed_mps, 0.0) ** 2 + 2.0 * decel * room)
+        if reach < lo_mps:
+            return (
+                f"climb needs {lo_mps:.2f} m/s but from {max(speed_mps, 0.0):.2f} m/s the "
+                f"{ramp.s_start_m - s_m:.1f} m left reach only {reach:.2f} m/s"
+            )
+        return ""
+
+    def _descent_conflict(self, k: int, ramp: RampAhead, hi_mps: float) -> str:
+        """Returns why a descent steeper than friction can hold cannot be left safely, or ""
+        (beyond the paper).
+
+        With tan a > mu the vehicle cannot brake on the slope: it leaves it at least at
+        sqrt(v^2 + 2 g L (sin a - mu cos a)), entering at the downhill maximum v. Faster than
+        the top speed is faster than any trial (a 1.5 m descent at -0.70 rad on mu 0.2 left at
+        3.8 m/s onto mu 0.78 and flipped; a 3.9 m one at -0.23 rad on mu 0.05 left at 3.7 m/s
+        2.4 m before a 120 degree turn and hit the wall); slower, the turns after it must
+        allow that speed (as for a climb's minimum, `_climb_conflict`).
+        """
+        a = abs(ramp.angle_rad)
+        excess = math.sin(a) - ramp.mu * math.cos(a)
+        if excess <= 0.0 or not math.isfinite(hi_mps):
+            return ""
+        exit_mps = math.sqrt(max(hi_mps, 0.0) ** 2 + 2.0 * GRAVITY_MPS2 * ramp.length_m * excess)
+        if exit_mps > self.params.top_speed_mps:
+            return (
+                f"slides off the descent at {exit_mps:.2f} m/s (tan a > mu), faster than the "
+                f"top speed {self.params.top_speed_mps:g} m/s"
+            )
+        return self._climb_conflict(k, ramp, exit_mps, sides=("after",), what="descent exit")
+
+    def _climb_conflict(
+        self,
+        k: int,
+        ramp: RampAhead,
+        lo_mps: float,
+        sides: tuple[str, ...] = ("before", "after"),
+        what: str = "climb",
+    ) -> str:
         """Returns why a climb's uphill minimum clashes with the turns around it, or "".
 
         Beyond the paper: the climb is driven at >= lo from its start to its end, so a turn
@@ -678,7 +742,7 @@ class AdaptivePlanner:
         n = len(path)
         i0 = min(n - 1, int(np.searchsorted(path.s_m, ramp.s_start_m)))
         heading = float(path.heading_rad[i0])
-        for side in ("before", "after"):
+        for side in sides:
             if side == "after":
                 i = min(n - 1, int(np.searchsorted(path.s_m, ramp.s_end_m + p.ramp_exit_margin_m)))
             else:
@@ -686,7 +750,7 @@ class AdaptivePlanner:
             mu, decel, horizon = self._mu_and_horizon(k, i, float(mus[i]))
             cached = self._turn_curve(mu) if _finite(mu, decel) and decel > 0.0 else None
             if cached is None:
-                return "turn speeds around the climb not finite"
+                return f"turn speeds around the {what} not finite"
             grid, curve = cached[0], cached[1]
             j = int(horizon / path.spacing_m)
             idx = (
@@ -705,19 +769,21 @@ class AdaptivePlanner:
             allowed, kb = braking_envelope(theta, room, grid, curve, decel, p.envelope_reach_m)
             if allowed < lo_mps:
                 return (
-                    f"climb needs {lo_mps:.2f} m/s but a {math.degrees(theta[kb]):.0f} deg turn "
-                    f"{room[kb]:.1f} m {side} it allows {allowed:.2f} m/s there"
+                    f"{what} needs {lo_mps:.2f} m/s but a {math.degrees(theta[kb]):.0f} deg "
+                    f"turn {room[kb]:.1f} m {side} it allows {allowed:.2f} m/s there"
                 )
         return ""
 
-    def _ramp_ahead_blocked(self, k: int, s_m: float, sensing_m: float) -> RampAhead | None:
+    def _ramp_ahead_blocked(
+        self, k: int, s_m: float, sensing_m: float, speed_mps: float = math.nan
+    ) -> RampAhead | None:
         """Returns the first ramp of path k within sensing range of s that is untraversable."""
         for ramp in self._ramps[k]:
             if ramp.s_end_m + self.params.ramp_exit_margin_m < s_m:
                 continue
             if ramp.s_start_m - s_m > sensing_m:
                 break
-            if not self._judge(k, ramp).traversable:
+            if not self._judge(k, ramp, s_m, speed_mps).traversable:
                 return ramp
         return None
 
@@ -742,7 +808,7 @@ class AdaptivePlanner:
                 continue
             mu, lookahead = self._mu_and_lookahead(k, idx)
             sensing = max(self.params.sensing_range_m, lookahead)
-            blocked = self._ramp_ahead_blocked(k, float(cand.s_m[idx]), sensing)
+            blocked = self._ramp_ahead_blocked(k, float(cand.s_m[idx]), sensing, obs.speed_mps)
             if blocked is not None:
                 self._rejected.add(k)
                 tried.append(f"{self._name(k)}: ramp {blocked.index} not traversable")

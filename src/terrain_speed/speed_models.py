@@ -30,9 +30,11 @@ microseconds). `train` writes the files with `save_network`; `LearnedSpeedModels
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import hashlib
 import io
+import itertools
 import json
 import math
 import zipfile
@@ -189,6 +191,9 @@ class Network:
     noise_std: float  # Gaussian input noise, standardised units (section V-D)
     domain: dict[str, tuple[float, float]]  # trained box, raw units ("angle_rad_abs": |angle|)
     metadata: dict[str, Any]
+    # The label grid per input, as the network is queried (ramp bounds: |angle|); empty for
+    # files written before it was recorded (no corner guard then, see `LearnedSpeedModels`).
+    grid: dict[str, tuple[float, ...]] = dataclasses.field(default_factory=dict)
 
     def features(self, raw: np.ndarray) -> np.ndarray:
         """Returns the transformed features of raw inputs (..., d)."""
@@ -314,6 +319,16 @@ def network_from_parts(
             f"{where}: architecture: output_range [{lo}, {hi}] must be non-empty and within "
             f"sigmoid_range [{sig_lo}, {sig_hi}]"
         )
+    grid: dict[str, tuple[float, ...]] = {}
+    grid_raw = meta.get("grid", {})
+    if not isinstance(grid_raw, dict):
+        problems.append(f"{where}: grid: expected a mapping of input to grid values")
+        grid_raw = {}
+    for key, values in grid_raw.items():
+        if not (isinstance(values, list) and values and all(_is_number(v) for v in values)):
+            problems.append(f"{where}: grid.{key}: expected a non-empty list of numbers")
+        else:
+            grid[key] = tuple(sorted(float(v) for v in values))
     if problems:
         raise ModelFileError(problems)
     assert inputs is not None and transforms is not None and noise is not None
@@ -335,7 +350,24 @@ def network_from_parts(
         noise_std=float(noise),
         domain=domain,
         metadata=meta,
+        grid=grid,
     )
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def grid_bracket(values: tuple[float, ...], x: float) -> tuple[float, ...]:
+    """Returns the grid values either side of x (x itself when it is one, to 1e-9)."""
+    if not values:
+        return (x,)
+    k = bisect.bisect_left(values, x)
+    if k < len(values) and abs(values[k] - x) <= 1e-9 * max(1.0, abs(x)):
+        return (values[k],)
+    if k == 0 or k == len(values):
+        return (values[min(k, len(values) - 1)],)
+    return (values[k - 1], values[k])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -635,8 +667,33 @@ class LearnedSpeedModels:
             return 0.0
         mu_c, angle_abs, length_c = inputs
         angle = math.copysign(angle_abs, angle_rad)
-        mean, _ = self._samplers["traversability"].mean_std(length_c, angle, math.log10(mu_c))
+        sampler = self._samplers["traversability"]
+        mean, _ = sampler.mean_std(length_c, angle, math.log10(mu_c))
+        if angle < 0.0:  # descents only: see `_corners`
+            for c_len, c_angle, c_mu in self._corners(net, (length_c, angle, mu_c)):
+                mean = min(mean, sampler.mean_std(c_len, c_angle, math.log10(c_mu))[0])
         return mean
+
+    @staticmethod
+    def _corners(
+        net: Network, point: tuple[float, float, float]
+    ) -> list[tuple[float, float, float]]:
+        """Returns the label-grid points around `point` (in the network's input order).
+
+        The corner guard (beyond the paper): between grid points a ramp network is never
+        taken as more optimistic than at the grid points around the query. The trials are
+        chaotic on steep ramps, and a network fitted to them exactly at the grid points
+        can bulge in between: the traversability network gave p = 0.71 to a 0.80 rad
+        descent on mu 0.16 that every trial at mu 0.09 and 0.2 flipped on (p <= 0.02 there),
+        and the vehicle flipped on it (random course seed 1 no. 5).
+        """
+        if not net.grid:
+            return []
+        axes = [
+            grid_bracket(net.grid.get(key, ()), x) for key, x in zip(net.inputs, point, strict=True)
+        ]
+        a, b, c = axes
+        return [q for q in itertools.product(a, b, c) if q != point]
 
     def downhill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         """Returns mean - m*sigma of the downhill network's max safe speed (V-C-3, V-D)."""
@@ -713,13 +770,21 @@ class LearnedSpeedModels:
         _check_finite(name, mu=mu, angle_rad=angle_rad, length_m=length_m)
         net = self.networks[name]
         (mu_c, angle_abs, length_c), harder, notes = self._ramp_box(net, mu, angle_rad, length_m)
-        mean, std = self._samplers[name].mean_std(math.log10(mu_c), angle_abs, length_c)
+        sampler = self._samplers[name]
+        mean, std = sampler.mean_std(math.log10(mu_c), angle_abs, length_c)
         if harder:
             # side -1 (max speed, over-prediction unsafe): slowest; +1 (min speed): fastest.
             value = net.output_lo if side < 0 else net.output_hi
             notes.append("untrusted: " + ("slowest" if side < 0 else "fastest") + " trained speed")
         else:
-            value = min(max(mean + side * self._multiple * std, net.output_lo), net.output_hi)
+            value = mean + side * self._multiple * std
+            # The corner guard (see `_corners`): no better than at the grid points around.
+            corners = self._corners(net, (mu_c, angle_abs, length_c)) if name == "downhill" else []
+            for c_mu, c_angle, c_len in corners:
+                c_mean, c_std = sampler.mean_std(math.log10(c_mu), c_angle, c_len)
+                c_value = c_mean + side * self._multiple * c_std
+                value = min(value, c_value) if side < 0 else max(value, c_value)
+            value = min(max(value, net.output_lo), net.output_hi)
         mean = min(max(mean, net.output_lo), net.output_hi)
         if notes:
             return SpeedPrediction(value, mean, std, False, "; ".join(notes))

@@ -44,7 +44,7 @@ from terrain_speed.trials import (
 from terrain_speed.vehicle import VehicleParams
 
 KINDS = ("flat", "ramp", "stopping")
-PRESETS = ("seed", "quick")
+PRESETS = ("seed", "paper", "quick")
 # Sweeps record no per-tick traces: the outcome metrics do not depend on them.
 SWEEP_LOOP = LoopParams(record_traces=False)
 META_PREFIX = "terrain_speed."

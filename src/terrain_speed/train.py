@@ -66,8 +66,11 @@ SPECS: dict[str, NetworkSpec] = {
         "flat", "max_safe_speed_mps", ("1", "rad", "m"), 10, "speed", (0.2, 2.0), "over",
         "max safe speed through a turn on flat ground (section V-B-2)",
     ),
+    # 24 hidden units (the paper's 5 fitted its 0.4-0.6 rad grid): over the seed grid's
+    # 0.1-0.9 rad, 0.5-4.5 m, mu 0.05-1 box 5 units misjudged 4.4 % of the training ramps,
+    # 24 units 0.2 % (5-fold CV: 5.0 % vs 4.1 %; docs/models.md).
     "traversability": NetworkSpec(
-        "traversability", "traversable", ("m", "rad", "1"), 5, "probability", (0.0, 1.0), "none",
+        "traversability", "traversable", ("m", "rad", "1"), 24, "probability", (0.0, 1.0), "none",
         "probability the ramp can be crossed at some tested speed (section V-C-2)",
     ),
     "downhill": NetworkSpec(
@@ -235,6 +238,21 @@ def domain_of(name: str, x_raw: np.ndarray) -> dict[str, list[float]]:
     return out
 
 
+def grid_of(name: str, x_raw: np.ndarray) -> dict[str, list[float]]:
+    """Returns the label grid of a ramp network's raw inputs, as the network is queried
+    (the bound networks take |angle_rad|), for the corner guard; flat: none (its inputs are
+    queried as they come)."""
+    if name == "flat":
+        return {}
+    out: dict[str, list[float]] = {}
+    for i, key in enumerate(sm.NETWORK_INPUTS[name]):
+        col = x_raw[:, i]
+        if key == "angle_rad" and name != "traversability":
+            col = np.abs(col)
+        out[key] = sorted({round(float(v), 10) for v in col})
+    return out
+
+
 # --- the JAX side -------------------------------------------------------------------------------
 
 
@@ -392,6 +410,7 @@ def model_metadata(
             "versions": _versions(),
         },
         "domain": domain_of(name, x_raw),
+        "grid": grid_of(name, x_raw),
         "labels_sha256": dict(labels.sha256),
         "labels_provenance": {f: dict(p) for f, p in labels.provenance.items()},
         "vehicle_hash": VehicleParams().hash(),

@@ -62,9 +62,6 @@ class RampTrial:
     delta_m: float = 1.0
     run_up_m: float = 1.5
     run_out_m: float = 1.5
-    # A vehicle that cannot climb stops within a second or two: judge a stall sooner than on
-    # flat ground, where turning on ice can take many seconds without progress.
-    stall_window_s: float = 4.0
 
     def course(self) -> Course:
         """Returns the trial's course (starting raised when the ramp descends)."""
@@ -120,8 +117,6 @@ def run_trial(
     loop: LoopParams | None = None,
 ) -> RunResult:
     """Runs one trial at its constant commanded speed and returns the outcome."""
-    if loop is None and isinstance(trial, RampTrial):
-        loop = LoopParams(stall_window_s=trial.stall_window_s)
     sim = _simulation(dataclasses.replace(trial, speed_mps=0.0), vehicle, physics, loop)
     return sim.run(ConstantSpeed(trial.speed_mps), initial_speed_mps=trial.speed_mps)
 

@@ -50,7 +50,9 @@ def _print_summary(s: SweepSummary) -> None:
 def sweep(
     kind: str = typer.Argument(..., help="Which sweep: flat, ramp or stopping."),
     out: Path = typer.Option(..., "--out", help="Data directory (DIR/<kind>.parquet)."),
-    preset: str | None = typer.Option(None, help="Grid preset: seed (the paper's) or quick."),
+    preset: str | None = typer.Option(
+        None, help="Grid preset: seed (the shipped models'), paper (the paper's grids) or quick."
+    ),
     grid: Path | None = typer.Option(None, "--grid", help="Grid YAML file (see docs/data.md)."),
     workers: int = typer.Option(SweepSettings.workers, help="Worker processes (default: cores)."),
     executor: str = typer.Option("local", help="local (process pool) or ray."),

@@ -23,7 +23,9 @@ from terrain_speed.cli._app import InputError, app, fail, print_json, user_error
 from terrain_speed.course_gen import generate_courses
 
 courses_app = typer.Typer(
-    help="Course files: random ones for campaigns.", no_args_is_help=True, add_completion=False
+    help="Course files for campaigns: random ones, or the case study's cells.",
+    no_args_is_help=True,
+    add_completion=False,
 )
 app.add_typer(courses_app, name="courses")
 
@@ -64,6 +66,23 @@ def courses_random(
         except OSError as err:
             raise InputError(f"{out}: --out: cannot write ({err.strerror})") from None
     print(f"wrote {len(files)} course(s) and manifest.json to {out}")
+
+
+@courses_app.command("case-study")
+def courses_case_study(
+    out: Path = typer.Option(..., "--out", help="Directory for the 10 cells' course files."),
+) -> None:
+    """Write the case study's 10 cells (walls / open x 5 mu) as course files, for campaigns."""
+    from terrain_speed.casestudy import write_cells
+
+    with user_errors():
+        if out.exists() and not out.is_dir():
+            raise InputError(f"{out}: --out: exists and is not a directory")
+        try:
+            files = write_cells(out)
+        except OSError as err:
+            raise InputError(f"{out}: --out: cannot write ({err.strerror})") from None
+    print(f"wrote {len(files)} course file(s) to {out}")
 
 
 def _progress(record: dict[str, Any]) -> None:

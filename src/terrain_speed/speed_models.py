@@ -492,6 +492,22 @@ class _Sampler:
         var = max((s2 - k * m * m) / (k - 1), 0.0)
         return self.out_mid + self.out_half * m, self.out_half * math.sqrt(var)
 
+    def mean_std_many(self, feats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Returns means and sample stds (ddof=1) of K noisy outputs at each row of feats
+        (n, d), in one batched pass (the corner guard's grid points)."""
+        n, k = feats.shape[0], self.k
+        h0 = feats @ self.w1n.T + self.b1n  # (n, h)
+        eps = self.rng.standard_normal((n * k, feats.shape[1]))
+        hid = eps @ self.noise_w1t  # (n K, h)
+        hid += np.repeat(h0, k, axis=0)
+        np.tanh(hid, out=hid)
+        t = (hid @ self.w2_half).reshape(n, k)
+        t += self.b2_half
+        np.tanh(t, out=t)
+        m = t.sum(axis=1) / k
+        var = np.maximum(((t * t).sum(axis=1) - k * m * m) / (k - 1), 0.0)
+        return self.out_mid + self.out_half * m, self.out_half * np.sqrt(var)
+
 
 # A ramp longer than trained is judged at the trained maximum length only if friction alone
 # holds the vehicle on it with this margin: tan|angle| <= margin * mu (a block on an incline,
@@ -669,9 +685,10 @@ class LearnedSpeedModels:
         angle = math.copysign(angle_abs, angle_rad)
         sampler = self._samplers["traversability"]
         mean, _ = sampler.mean_std(length_c, angle, math.log10(mu_c))
-        if angle < 0.0:  # descents only: see `_corners`
-            for c_len, c_angle, c_mu in self._corners(net, (length_c, angle, mu_c)):
-                mean = min(mean, sampler.mean_std(c_len, c_angle, math.log10(c_mu))[0])
+        corners = self._corners(net, (length_c, angle, mu_c)) if angle < 0.0 else []
+        if corners:  # descents only: see `_corners`
+            feats = np.array([(ln, a, math.log10(m)) for ln, a, m in corners])
+            mean = min(mean, float(sampler.mean_std_many(feats)[0].min()))
         return mean
 
     @staticmethod
@@ -780,10 +797,15 @@ class LearnedSpeedModels:
             value = mean + side * self._multiple * std
             # The corner guard (see `_corners`): no better than at the grid points around.
             corners = self._corners(net, (mu_c, angle_abs, length_c)) if name == "downhill" else []
-            for c_mu, c_angle, c_len in corners:
-                c_mean, c_std = sampler.mean_std(math.log10(c_mu), c_angle, c_len)
+            if corners:
+                feats = np.array([(math.log10(m), a, ln) for m, a, ln in corners])
+                c_mean, c_std = sampler.mean_std_many(feats)
                 c_value = c_mean + side * self._multiple * c_std
-                value = min(value, c_value) if side < 0 else max(value, c_value)
+                value = (
+                    min(value, float(c_value.min()))
+                    if side < 0
+                    else max(value, float(c_value.max()))
+                )
             value = min(max(value, net.output_lo), net.output_hi)
         mean = min(max(mean, net.output_lo), net.output_hi)
         if notes:

@@ -1,8 +1,9 @@
-"""Random courses on which the adaptive planner once failed (seed 1 of `courses random`), run
-with real MuJoCo: the safety verdicts hold on every one, and a course some constant speed
-finishes is finished. Courses it does not finish are strict xfails of the second test naming
-why (tests/data/*/manifest.json); they stay in the first, so a safe halt that turns into a
-flip fails; a course still unsafe (manifest "unsafe": course 75) is a strict xfail there too.
+"""Random courses on which the adaptive planner once failed (seeds 1 and 2 of `courses
+random`), run with real MuJoCo: the safety verdicts hold on every one, and a course some
+constant speed finishes is finished. Courses it does not finish are strict xfails of the
+second test naming why (tests/data/*/manifest.json); they stay in the first, so a safe halt
+that turns into a flip fails; a course still unsafe (manifest "unsafe") is a strict xfail
+there too.
 """
 
 from __future__ import annotations

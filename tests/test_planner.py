@@ -460,6 +460,29 @@ class FastClimbModels(AnalyticModels):
         return SpeedPrediction(2.0, 2.0, 0.0)
 
 
+def _first_judgement(models, course):  # type: ignore[no-untyped-def]
+    """Returns (planner, the judgement of path p's first ramp) after one tick from rest at 0."""
+    planner = AdaptivePlanner(models)
+    path = _reset(planner, course)[0]
+    planner(_obs(0.0, 0.0, 0.0, path))
+    return planner, planner.decision_trace()["ramp_judgements"]["p/0"]
+
+
+def _descent_course(mu, down, waypoints, start_m):  # type: ignore[no-untyped-def]
+    return build_course(
+        parse_course(
+            {
+                "name": "descent",
+                "friction": mu,
+                "deviation_m": 1.0,
+                "walls": False,
+                "start_elevation_m": start_m,
+                "paths": [{"name": "p", "waypoints": waypoints, "ramps": [down]}],
+            }
+        )
+    )
+
+
 def test_a_climb_whose_minimum_cannot_be_reached_in_the_room_left_is_refused():
     # From rest, 3 m before the ramp: at the braking deceleration used as acceleration
     # (mu 0.5: a = 0.7 g 0.5 = 3.4 m/s^2) the 3 - 1.5 m run-up reaches 3.2 m/s; on mu 0.1 (a =
@@ -467,10 +490,7 @@ def test_a_climb_whose_minimum_cannot_be_reached_in_the_room_left_is_refused():
     climb = {"at_m": 3.0, "length_m": 1.0, "angle_rad": 0.05}
     for mu, refused in ((0.5, False), (0.1, True)):
         course = _course([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb]}], mu)
-        planner = AdaptivePlanner(FastClimbModels())
-        path = _reset(planner, course)[0]
-        planner(_obs(0.0, 0.0, 0.0, path))
-        judged = planner.decision_trace()["ramp_judgements"]["p/0"]
+        planner, judged = _first_judgement(FastClimbModels(), course)
         assert judged["traversable"] is (not refused), judged["reason"]
         if refused:
             assert "from 0.00 m/s the 3.0 m left reach only" in judged["reason"]
@@ -487,22 +507,8 @@ def test_a_climb_whose_minimum_cannot_be_reached_in_the_room_left_is_refused():
 )
 def test_a_descent_left_faster_than_the_top_speed_is_refused(mu, angle, length, refused):
     down = {"at_m": 10.0, "length_m": length, "angle_rad": angle}
-    course = build_course(
-        parse_course(
-            {
-                "name": "descent",
-                "friction": mu,
-                "deviation_m": 1.0,
-                "walls": False,
-                "start_elevation_m": 3.0,
-                "paths": [{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [down]}],
-            }
-        )
-    )
-    planner = AdaptivePlanner(AnalyticModels())
-    path = _reset(planner, course)[0]
-    planner(_obs(0.0, 0.0, 0.0, path))
-    judged = planner.decision_trace()["ramp_judgements"]["p/0"]
+    course = _descent_course(mu, down, [[0, 0], [30, 0]], 3.0)
+    _, judged = _first_judgement(AnalyticModels(), course)
     assert judged["traversable"] is (not refused), judged["reason"]
     if refused:
         assert "slides off the descent at" in judged["reason"]
@@ -526,22 +532,8 @@ def test_a_sliding_descent_before_a_sharp_turn_is_refused():
         ([[0, 0], [40, 0]], False),
         ([[0, 0], [corner, 0], turn_back], True),
     ):
-        course = build_course(
-            parse_course(
-                {
-                    "name": "descent",
-                    "friction": 0.2,
-                    "deviation_m": 1.0,
-                    "walls": False,
-                    "start_elevation_m": 1.0,
-                    "paths": [{"name": "p", "waypoints": waypoints, "ramps": [down]}],
-                }
-            )
-        )
-        planner = AdaptivePlanner(SlowDescentModels())
-        path = _reset(planner, course)[0]
-        planner(_obs(0.0, 0.0, 0.0, path))
-        judged = planner.decision_trace()["ramp_judgements"]["p/0"]
+        course = _descent_course(0.2, down, waypoints, 1.0)
+        _, judged = _first_judgement(SlowDescentModels(), course)
         assert judged["traversable"] is (not refused), judged["reason"]
         if refused:
             assert "descent exit needs 1.52 m/s" in judged["reason"]

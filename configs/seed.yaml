@@ -1,13 +1,16 @@
-# The project's data collection, the shipped models' training data: the paper's flat and
-# stopping grids (`paper` preset) and a ramp grid widened to what course files hold (random
-# courses draw ramps of 0.5-4.5 m at 0.1-0.9 rad, on mu down to 0.05 when a ramp has its own
-# surface). Past the trained box the planner refuses or clamps (docs/models.md), so the
-# paper's 0.4-0.6 rad, 0.5-3 m, mu >= 0.09 box halted the vehicle before many ramps that a
-# constant speed crosses (docs/reliability.md).
+# The project's data collection, the shipped models' training data. Flat: the paper's grid
+# (`paper` preset) with two more mu; stopping: the paper's; ramps: widened to what course files
+# hold (random courses draw ramps of 0.5-4.5 m at 0.1-0.9 rad, on mu down to 0.05 when a ramp
+# has its own surface). Past the trained box the planner refuses or clamps (docs/models.md),
+# and the paper's 0.4-0.6 rad, 0.5-3 m, mu >= 0.09 box halted the vehicle before many ramps
+# that a constant speed crosses (docs/reliability.md).
 # Ranges are inclusive: {start, stop, step} expands to start + k * step, rounded to 10 decimals.
-flat:  # 12 turns x 5 mu x 10 speeds = 600 trials, all run at delta = 4 m (judged later at smaller deltas)
+flat:  # 12 turns x 7 mu x 10 speeds = 840 trials, all run at delta = 4 m (judged later at smaller deltas)
+  # The paper's five mu and 0.2 and 0.02 between its widest gaps (x5.6 each): random courses
+  # draw mu log-uniform, and between 0.009 and 0.05 the network's speed for a 93-degree corner
+  # on mu 0.022 (0.53 m/s) sent the vehicle straight on (docs/reliability.md).
   turn_deg: {start: 0, stop: 165, step: 15}
-  mu: [1.0, 0.5, 0.09, 0.05, 0.009]
+  mu: [1.0, 0.5, 0.2, 0.09, 0.05, 0.02, 0.009]
   speed_mps: {start: 0.2, stop: 2.0, step: 0.2}
   delta_m: 4.0
 ramp:  # 6 lengths x 18 signed angles x 5 mu x 20 speeds = 10800 trials; + climbs, - descends

@@ -537,3 +537,34 @@ def test_a_sliding_descent_before_a_sharp_turn_is_refused():
         assert judged["traversable"] is (not refused), judged["reason"]
         if refused:
             assert "descent exit needs 1.52 m/s" in judged["reason"]
+
+
+def test_standing_still_under_a_command_caps_the_yaw_rate_for_a_while():
+    """Pinned (a turn's inner wheels braking on grip, the outer ones spinning on ice): after
+    1 s without moving under >= 0.2 m/s, |omega| is capped so the inner wheels turn at half
+    the speed, for 1 s; a vehicle that moves is never capped."""
+    from terrain_speed.planner import VEHICLE_TRACK_M
+
+    course = _course([{"name": "p", "waypoints": [[0, 0], [0.5, 0], [0.5, 20]]}], 1.0, 3.0)
+    planner = AdaptivePlanner(AnalyticModels())
+    path = _reset(planner, course)[0]
+    # Beside the corner, facing away from the path: pursuit asks for a hard turn.
+    caps = []
+    for tick in range(150):
+        v, w = planner(_obs(0.0, 0.0, math.pi, path, t=0.02 * tick, v=0.0))
+        caps.append((v, w))
+    speeds = [v for v, _ in caps]
+    assert max(speeds) >= 0.2  # the creep keeps a command on while it stands still
+    limited = [
+        i
+        for i, (v, w) in enumerate(caps)
+        if v > 0 and abs(w) == pytest.approx(2.0 * 0.5 * v / VEHICLE_TRACK_M)
+    ]
+    assert limited and 45 <= limited[0] <= 110, limited[:3]
+    assert any("unpin" in e for e in planner.decision_trace()["events"])
+    # Moving: never capped.
+    planner = AdaptivePlanner(AnalyticModels())
+    path = _reset(planner, course)[0]
+    for tick in range(150):
+        planner(_obs(0.0, 0.0, math.pi, path, t=0.02 * tick, v=0.3))
+    assert not any("unpin" in e for e in planner.decision_trace()["events"])

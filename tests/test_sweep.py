@@ -57,13 +57,16 @@ def test_paper_grids_are_the_papers():
     assert set(flat.mu) <= set(stop.mu)  # every mu of the flat grid, and a few more
 
 
-def test_seed_grids_are_the_papers_with_ramps_over_the_course_format():
-    """The shipped models' data: the paper's flat and stopping grids, and ramps over what
-    random course files hold (course_gen.CourseGenParams)."""
+def test_seed_grids_widen_the_papers():
+    """The shipped models' data: the paper's stopping grid, its flat grid with two more mu,
+    and ramps over what random course files hold (course_gen.CourseGenParams)."""
     from terrain_speed.course_gen import CourseGenParams
 
-    for kind in ("flat", "stopping"):
-        assert load_grid(kind, preset="seed") == load_grid(kind, preset="paper")
+    assert load_grid("stopping", preset="seed") == load_grid("stopping", preset="paper")
+    flat, paper_flat = load_grid("flat", preset="seed"), load_grid("flat", preset="paper")
+    assert set(paper_flat.mu) < set(flat.mu) and len(flat.trials()) == 840
+    for field in ("turn_deg", "speed_mps", "delta_m"):
+        assert getattr(flat, field) == getattr(paper_flat, field)
     ramp = load_grid("ramp", preset="seed")
     assert len(ramp.trials()) == 10800
     gen = CourseGenParams()
@@ -83,7 +86,7 @@ def test_quick_preset_is_small_and_repo_copies_match():
 
 
 def test_provenance_hash_is_stable_and_follows_the_grid():
-    a = load_grid("flat", preset="seed")
+    a = load_grid("flat", preset="paper")
     b = parse_grid("flat", {"turn_deg": {"start": 0, "stop": 165, "step": 15},
                             "mu": [1.0, 0.5, 0.09, 0.05, 0.009],
                             "speed_mps": [0.2 * k for k in range(1, 11)]})  # fmt: skip

@@ -53,6 +53,7 @@ from terrain_speed.geometry import ResampledPath, wrap_angle
 from terrain_speed.pursuit import PursuitParams, intermediate_goal_index, yaw_rate_radps
 from terrain_speed.sim import Observation
 from terrain_speed.speed_interface import SpeedModels, SpeedPrediction
+from terrain_speed.vehicle import VehicleParams
 
 # Names of the bound that set a tick's commanded speed (the trace's `bound` column).
 BOUND_FLAT = "flat"  # the flat network's speed, taken as predicted
@@ -65,6 +66,8 @@ BOUND_FALLBACK = "fallback"  # stopping this tick: an input or a prediction was 
 GRAVITY_MPS2 = 9.81
 BOUND_RAMP_ENTRY = "ramp_entry"  # crawling onto a ramp the vehicle is not lined up with
 BOUND_STALE = "stale_pose"  # slowed (or stopped) because the pose is old (odometry dropout)
+# The vehicle's effective wheel separation (section III-A), for the inner wheels' speed.
+VEHICLE_TRACK_M = VehicleParams().effective_track_m
 
 
 @dataclasses.dataclass(frozen=True)
@@ -147,6 +150,12 @@ class PlannerParams:
     ramp_entry_window_m: float = 2.0
     ramp_entry_eps_rad: float = 0.1
     ramp_entry_crawl_mps: float = 0.3
+    # A vehicle standing still under a command >= the creep speed this long is pinned (one
+    # side on grip braking a turn, the other spinning on ice): for `unpin_for_s` the yaw rate
+    # is capped so that the inner wheels turn at `unpin_inner_share` of the commanded speed.
+    unpin_after_s: float = 1.0
+    unpin_for_s: float = 1.0
+    unpin_inner_share: float = 0.5
     # Beyond the paper: brake so that the vehicle could stop at the goal (as a navigation
     # stack does), arriving within the goal radius at sqrt(2 a r) at most. On ice a vehicle
     # that slides past the goal turns back across its own corridor.
@@ -332,6 +341,8 @@ class AdaptivePlanner:
         self._rejected: set[int] = set()
         self._aligned_ticks = 0
         self._held_ticks = 0
+        self._still_ticks = 0
+        self._unpin_ticks = 0
         self._previous_mps = 0.0
         # Per ramp (path, index): the command when the vehicle reached its start (no speed-up
         # on a ramp), and whether it came in off-heading (then it crawls over the whole ramp).
@@ -510,11 +521,40 @@ class AdaptivePlanner:
                     else f"pose {age:.2f} s old (>= {p.pose_stop_age_s:g} s): stop until fresh"
                 )
         v = min(max(v, 0.0), p.top_speed_mps)
-        w = self._steer(path, i, obs)
+        w, unpin = self._unpin(obs, v, self._steer(path, i, obs))
+        if unpin:
+            why += f"; {unpin}"
         self._previous_mps = v
         self._fault_ticks = 0
         self._record(obs, s, mu, lookahead, theta, pred, bound, bound_value, why, v)
         return v, w
+
+    def _unpin(self, obs: Observation, v: float, w: float) -> tuple[float, str]:
+        """Returns the yaw rate to command and why it was capped ("" if it was not).
+
+        Beyond the paper: with one side's wheels on grip and the other on ice, a turn towards
+        the grippy side stops its wheels (v - omega W / 2 ~ 0: they brake) while the icy side
+        spins, and the vehicle stands still whatever speed is asked (two random courses of
+        seed 2 stalled so within 1.1 m of their goal). After `unpin_after_s` standing still
+        under a command of at least the creep speed, |omega| is capped for `unpin_for_s` so
+        that the inner wheels turn at `unpin_inner_share` of v and push the vehicle on.
+        """
+        p = self.params
+        if self._previous_mps >= p.alignment_creep_mps and abs(obs.speed_mps) < 0.05:
+            self._still_ticks += 1
+        else:
+            self._still_ticks = 0
+        if self._still_ticks * p.control_dt_s >= p.unpin_after_s:
+            self._still_ticks = 0
+            self._unpin_ticks = round(p.unpin_for_s / p.control_dt_s)
+            self._events.append(f"t={obs.time_s:.2f} s: standing still under {v:.2f} m/s: unpin")
+        if self._unpin_ticks <= 0:
+            return w, ""
+        self._unpin_ticks -= 1
+        cap = 2.0 * (1.0 - p.unpin_inner_share) * v / VEHICLE_TRACK_M
+        if abs(w) <= cap:
+            return w, ""
+        return math.copysign(cap, w), f"standing still: yaw rate capped at {cap:.2f} rad/s"
 
     def _near_ramp(self, k: int, s_m: float, drift_m: float) -> bool:
         """Returns whether the vehicle may be on a ramp of path k, or within the reach before

@@ -448,6 +448,9 @@ def test_brakes_so_it_could_stop_at_the_goal():
     (path_far,) = _reset(far, _course([{"name": "p", "waypoints": [[0, 0], [300, 0]]}], mu=0.01))
     far._previous_mps = 2.0
     assert _command_at(far, path_far, 29.0, 0.0, 1.0) > near
+    # At (or, with a noisy pose, past) the path's end it still creeps on into the goal radius.
+    planner._previous_mps = 0.2
+    assert _command_at(planner, path, 30.0, 0.0, 0.2) == pytest.approx(params.alignment_creep_mps)
 
 
 class FastClimbModels(AnalyticModels):

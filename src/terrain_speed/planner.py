@@ -465,7 +465,12 @@ class AdaptivePlanner:
             )
             flat = min(max(flat, 0.0), p.top_speed_mps)
             if p.stop_at_goal:
-                to_goal = envelope_bound_mps(0.0, path.length_m - s, decel, 0.0)
+                # ... but never below the creep speed: the run ends inside the goal radius,
+                # and a vehicle that believes itself at the path's end while short of it (a
+                # noisy pose) would otherwise stop there for good.
+                to_goal = max(
+                    envelope_bound_mps(0.0, path.length_m - s, decel, 0.0), p.alignment_creep_mps
+                )
                 if to_goal < flat:
                     flat = to_goal
             why_flat = (

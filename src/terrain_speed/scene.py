@@ -128,19 +128,9 @@ def _add_raised_ground(spec: mujoco.MjSpec, course: Course, physics: PhysicsPara
         _add_convex_ground(spec, piece.name, verts, mu, physics)
 
 
-def _free_space(course: Course) -> shapely.Geometry:
-    return course.corridor().simplify(0.02)
-
-
 def wall_segments(course: Course) -> list[tuple[np.ndarray, np.ndarray]]:
     """Returns the wall segments (a, b): the boundary of the corridor union, free space left."""
-    segments = []
-    for poly in shapely.get_parts(_free_space(course)):
-        poly = orient(poly, sign=1.0)  # exterior CCW, holes CW: free space on each edge's left
-        for ring in [poly.exterior, *poly.interiors]:
-            c = np.asarray(ring.coords)
-            segments += [(c[i], c[i + 1]) for i in range(len(c) - 1)]
-    return segments
+    return [(a, b) for a, b, _, _ in wall_boxes(course)]
 
 
 def wall_boxes(course: Course) -> list[tuple[np.ndarray, np.ndarray, float, float]]:
@@ -154,7 +144,7 @@ def wall_boxes(course: Course) -> list[tuple[np.ndarray, np.ndarray, float, floa
     poke a stub into the free space: a wedge tip would reach ~6 cm closer than delta.
     """
     out = []
-    for poly in shapely.get_parts(_free_space(course)):
+    for poly in shapely.get_parts(course.corridor().simplify(0.02)):  # the free space
         poly = orient(poly, sign=1.0)
         for ring in [poly.exterior, *poly.interiors]:
             c = np.asarray(ring.coords)[:-1]

@@ -17,7 +17,8 @@ turn scan              reaction rule "table" (the paper's): theta = max |path he
                        sqrt(v_turn(theta_j)^2 + 2 a_brake (s_j - s - margin)); the flat
                        speed is the least of them (the current point included)
 alignment check        a higher speed only after |phi_x - psi_tau| < epsilon for n_a ticks
-                       (eq. 4); a lower one at once
+                       (eq. 4; psi_tau: the bearing to the pursuit goal by default); a lower
+                       one at once
 ramps                  within the sensing range: traversability (V-C-2); if traversable the
                        speed decision block bounds a climb by [uphill minimum, uphill
                        maximum] (the maximum goes beyond the paper: steep climbs flip when
@@ -31,9 +32,12 @@ replanning             an untraversable ramp ahead: switch to the next path by p
                        short of the ramp and set `halted` with the reason
 fallback               a non-finite observation or model output: command a stop this tick,
                        record why, and halt for good if it lasts `fallback_halt_s`
-beyond the paper       a climb's minimum has an energy floor and must fit the turns around
-                       it (else untraversable); a stale pose (`pose_age_s`) caps the speed,
-                       down to a stop, except on a ramp; a hold by eq. 4 at rest creeps
+beyond the paper       a climb's minimum has an energy floor, must be reachable from the
+                       vehicle's speed and must fit the turns around it; a descent friction
+                       cannot hold must be left slower than the top speed and than the turns
+                       after it allow (else untraversable); a stale pose (`pose_age_s`) caps
+                       the speed, down to a stop, except on a ramp; a hold by eq. 4 at rest
+                       creeps; standing still under a command caps the yaw rate (unpin)
 =====================  ===================================================================
 
 `decision_trace()` returns, per tick, the inputs, the prediction and its sigma, the active

@@ -321,6 +321,22 @@ OPTION_CASES: list[tuple[list[str], tuple[str, ...]]] = [
         ["campaign", "{good}", "--planner", "adaptive", "--models", "{tmp}/no_models"],
         ("no_models",),
     ),
+    (
+        ["campaign", "{good}", "--planner", "adaptive", "--param", "warp_speed=9"],
+        ("--param", "warp_speed", "not a planner setting"),
+    ),
+    (
+        ["campaign", "{good}", "--planner", "adaptive", "--param", "alignment_ticks=ten"],
+        ("--param", "alignment_ticks"),
+    ),
+    (
+        ["campaign", "{good}", "--planner", "adaptive", "--param", "reaction_rule=guess"],
+        ("--param", "reaction_rule"),
+    ),
+    (
+        ["campaign", "{good}", "--planner", "constant", "--speed", "1", "--param", "gain=1"],
+        ("--param", "only with --planner adaptive"),
+    ),
 ]
 
 
@@ -355,6 +371,8 @@ def test_out_of_range_and_malformed_options(tmp_path, argv, expected):
 
 # Commands of other modules: broken input each of them must refuse cleanly, when registered.
 OTHER_CASES: list[tuple[str, list[str], tuple[str, ...]]] = [
+    ("run", ["run", "{good}/flat.yaml", "--param", "pursuit.gain"], ("--param", "NAME=VALUE")),
+    ("run", ["run", "{good}/flat.yaml", "--param", "stop_at_goal=maybe"], ("--param",)),
     ("run", ["run", "{good}/flat.yaml", "--planner", "constant", "--speed", "7"], ("--speed",)),
     ("run", ["run", "{good}/flat.yaml", "--planner", "teleport"], ("--planner",)),
     (

@@ -231,3 +231,13 @@ def test_the_ray_executor_gives_the_same_records(tmp_path):
         mb.pop("wall_time_s")
         assert ma == mb
     assert local.summary == on_ray.summary
+
+
+def test_planner_settings_label_the_store_and_reach_the_planner():
+    from terrain_speed.campaign import make_controller
+
+    choice = PlannerChoice("adaptive", params=("alignment_ticks=0",), faults=("mu-bias=2",))
+    assert choice.label() == "adaptive+alignment_ticks=0+mu-bias=2"
+    assert choice.problems() == []
+    assert make_controller(choice).params.alignment_ticks == 0  # type: ignore[attr-defined]
+    assert any("--param" in p for p in PlannerChoice("adaptive", params=("x=1",)).problems())

@@ -210,17 +210,28 @@ def test_speed_never_exceeds_top_speed():
 
 
 def test_alignment_check_delays_speeding_up_and_trace_says_why():
-    planner = AdaptivePlanner(AnalyticModels())
+    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(traction_accel_share=math.inf))
     (path,) = _reset(planner, _course(STRAIGHT))
     n_a = planner.params.alignment_ticks
-    vs = [planner(_obs(1.0, 0.0, 0.0, path, t=0.02 * k))[0] for k in range(n_a + 2)]
-    assert vs[: n_a - 1] == [0.0] * (n_a - 1) and vs[-1] == 2.0
+    # Parked, lined up with the path: not mid-swing, so the first tick may speed up.
+    assert planner(_obs(0.0, 0.0, 0.0, path, t=0.0))[0] == 2.0
+    planner._previous_mps = 0.5  # as if braked for a turn just passed
+    # Misaligned by more than epsilon: the counter restarts and the speed is held...
+    planner(_obs(1.0, 0.0, 0.5, path, t=0.02))
     trace = planner.decision_trace()
-    assert trace["bound"][0] == "alignment_hold" and "tick" in trace["why"][0]
-    assert trace["bound"][-1] == "flat" and len(trace["time_s"]) == n_a + 2
-    # Misaligned by more than epsilon: the counter restarts and the speed is held.
-    planner(_obs(1.0, 0.0, 0.5, path))
-    assert planner.decision_trace()["aligned_ticks"][-1] == 0
+    assert trace["aligned_ticks"][-1] == 0 and trace["bound"][-1] == "alignment_hold"
+    assert trace["cmd_speed_mps"][-1] == 0.5 and "tick" in trace["why"][-1]
+    # ...until it has been aligned for n_a consecutive ticks.
+    vs = [planner(_obs(1.0, 0.0, 0.0, path, t=0.04 + 0.02 * k))[0] for k in range(n_a)]
+    assert vs[:-1] == [0.5] * (n_a - 1) and vs[-1] == 2.0
+    assert planner.decision_trace()["bound"][-1] == "flat"
+
+
+def test_a_vehicle_parked_off_heading_waits_for_eq_4():
+    planner = AdaptivePlanner(AnalyticModels())
+    (path,) = _reset(planner, _course(STRAIGHT))
+    assert planner(_obs(0.0, 0.0, 0.5, path))[0] == 0.0
+    assert planner.decision_trace()["bound"][-1] == "alignment_hold"
 
 
 # --- replanning (no physics needed) ----------------------------------------------------------
@@ -571,3 +582,34 @@ def test_standing_still_under_a_command_caps_the_yaw_rate_for_a_while():
     for tick in range(150):
         planner(_obs(0.0, 0.0, math.pi, path, t=0.02 * tick, v=0.3))
     assert not any("unpin" in e for e in planner.decision_trace()["events"])
+
+
+def test_params_with_applies_overrides_by_type_and_names_bad_ones():
+    from terrain_speed.planner import params_with
+
+    p = params_with(["alignment_ticks=0", "pursuit.gain=1.5", "stop_at_goal=false"])
+    assert (p.alignment_ticks, p.pursuit.gain, p.stop_at_goal) == (0, 1.5, False)
+    assert params_with([]) == PlannerParams()
+    assert params_with(["reaction_rule=table"]).reaction_rule == "table"
+    with pytest.raises(ValueError) as info:
+        params_with(["warp=1", "alignment_eps_rad=nan", "pursuit.nope=2", "gain"])
+    text = str(info.value)
+    for part in ("'warp'", "alignment_eps_rad", "pursuit.nope", "NAME=VALUE"):
+        assert part in text
+    with pytest.raises(ValueError, match="reaction_rule"):
+        params_with(["reaction_rule=guess"])
+
+
+@pytest.mark.parametrize("mu", [1.0, 0.1])
+def test_the_command_rises_at_most_mu_g_and_falls_at_once(mu):
+    planner = AdaptivePlanner(AnalyticModels())
+    (path,) = _reset(planner, _course(STRAIGHT, mu=mu))
+    vs = [planner(_obs(1.0, 0.0, 0.0, path, t=0.02 * k))[0] for k in range(5)]
+    step = planner.params.traction_accel_share * mu * 9.81 * planner.params.control_dt_s
+    assert np.diff([0.0, *vs]) == pytest.approx([step] * 5)
+    trace = planner.decision_trace()
+    assert trace["bound"][-1] == "traction" and "mu g" in trace["why"][-1]
+    slow = AdaptivePlanner(BrokenModels(0.5))  # every network says 0.5 m/s
+    (path,) = _reset(slow, _course(STRAIGHT, mu=mu))
+    slow._previous_mps = 2.0  # as if at top speed: the lower speed is taken at once
+    assert slow(_obs(1.0, 0.0, 0.0, path))[0] == pytest.approx(0.5)

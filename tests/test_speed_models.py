@@ -312,22 +312,33 @@ def test_corner_guard_keeps_descents_no_better_than_the_grid_around(
     models: LearnedSpeedModels,
 ) -> None:
     """Between grid points a descent is judged no more traversable, and no faster, than at
-    the label-grid points around it (the shipped set records its grid)."""
+    the easier label-grid corner of its cell (shorter, shallower; its robust label holds on
+    the harder ones) at both neighbouring mu (the shipped set records its grid)."""
     trav, down = models.networks["traversability"], models.networks["downhill"]
     assert trav.grid and down.grid
     for length, angle, mu in ((0.7, -0.75, 0.13), (2.4, -0.45, 0.3), (1.2, -0.25, 0.07)):
         p = models.ramp_traversable(length, angle, mu)
-        corners = [
-            (ln, a, m)
-            for ln in grid_bracket_of(trav, "length_m", length)
-            for a in grid_bracket_of(trav, "angle_rad", angle)
+        easier = [
+            (min(grid_bracket_of(trav, "length_m", length)), a, m)
+            for a in (max(grid_bracket_of(trav, "angle_rad", angle)),)  # signed: shallower
             for m in grid_bracket_of(trav, "mu", mu)
         ]
-        assert p <= min(models.ramp_traversable(*c) for c in corners) + 1e-3  # noise draws
+        assert len(easier) == 2
+        assert p <= min(models.ramp_traversable(*c) for c in easier) + 1e-3  # noise draws
         v = models.downhill_max_speed(mu, angle, length).value_mps
-        assert (
-            v <= min(models.downhill_max_speed(m, a, ln).value_mps for ln, a, m in corners) + 0.05
-        )
+        assert v <= min(models.downhill_max_speed(m, a, ln).value_mps for ln, a, m in easier) + 0.05
+
+
+def test_corner_guard_asks_the_easier_corner_along_length_and_angle(
+    models: LearnedSpeedModels,
+) -> None:
+    """Along mu both neighbours; along length and angle only the shorter, shallower one."""
+    trav, down = models.networks["traversability"], models.networks["downhill"]
+    got = set(LearnedSpeedModels._corners(trav, (1.2, -0.45, 0.3)))
+    assert got == {(1.0, -0.4, 0.2), (1.0, -0.4, 0.5)}
+    got = set(LearnedSpeedModels._corners(down, (0.3, 0.45, 1.2)))
+    assert got == {(0.2, 0.4, 1.0), (0.5, 0.4, 1.0)}
+    assert LearnedSpeedModels._corners(down, (0.2, 0.8, 1.0)) == []  # on the grid: nothing
 
 
 def grid_bracket_of(net, key: str, x: float) -> tuple[float, ...]:  # type: ignore[no-untyped-def]

@@ -16,7 +16,7 @@ from terrain_speed.vehicle import VehicleParams, wheel_speeds_radps
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "courses" / "example.yaml"
-REGRESSION_FAILING = ROOT / "tests" / "data" / "regression_courses_failing"
+REGRESSION = ROOT / "tests" / "data" / "regression_courses"
 
 
 def test_differential_drive_kinematics_section_3a():
@@ -174,7 +174,7 @@ def _wall_footprints(model):
 
 @pytest.mark.parametrize(
     "course_file",
-    [EXAMPLE, REGRESSION_FAILING / "seed1_course_0075.yaml"],
+    [EXAMPLE, REGRESSION / "seed1_course_0075.yaml"],
     ids=["example", "hairpin"],
 )
 def test_no_wall_box_reaches_into_the_corridor(course_file):

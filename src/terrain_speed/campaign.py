@@ -63,11 +63,12 @@ class PlannerChoice:
     models_dir: str | None = None  # adaptive: the model files (None: the shipped set)
     faults: tuple[str, ...] = ()  # 'KIND=LEVEL' specs (terrain_speed.faults)
     fault_seed: int = 0
+    params: tuple[str, ...] = ()  # adaptive: 'NAME=VALUE' planner settings (`params_with`)
 
     def label(self) -> str:
-        """Returns the name of this campaign's store file (planner, speed, faults)."""
+        """Returns the name of this campaign's store file (planner, speed, settings, faults)."""
         base = f"constant-{self.speed_mps:g}" if self.name == "constant" else self.name
-        return "+".join([base, *self.faults])
+        return "+".join([base, *self.params, *self.faults])
 
     def problems(self) -> list[str]:
         """Returns one line per setting that cannot work."""
@@ -82,6 +83,15 @@ class PlannerChoice:
             parse_faults(list(self.faults))
         except ValueError as err:
             out.append(f"--fault: {err}")
+        if self.params and self.name != "adaptive":
+            out.append("--param: only with --planner adaptive")
+        elif self.params:
+            from terrain_speed.planner import params_with
+
+            try:
+                params_with(self.params)
+            except ValueError as err:
+                out.append(f"--param: {err}")
         return out
 
 
@@ -119,9 +129,9 @@ def make_controller(choice: PlannerChoice) -> Controller:
             params = dataclasses.replace(params, max_speed_mps=choice.speed_mps)
         return CurvatureRegulated(params)
     if choice.name == "adaptive":
-        from terrain_speed.planner import AdaptivePlanner, PlannerParams
+        from terrain_speed.planner import AdaptivePlanner, params_with
 
-        return AdaptivePlanner(load_models(choice.models_dir), PlannerParams())
+        return AdaptivePlanner(load_models(choice.models_dir), params_with(choice.params))
     raise CampaignError(f"--planner: {choice.name!r} is not one of {', '.join(PLANNERS)}")
 
 

@@ -67,11 +67,15 @@ BOUND_UPHILL_MAX = "uphill_max"  # lowered to the uphill maximum of a climb ahea
 BOUND_DOWNHILL = "downhill_max"  # lowered to the downhill maximum of a ramp ahead
 BOUND_HALT = "halt"  # stopping for good (no traversable path, or a lasting fault)
 BOUND_FALLBACK = "fallback"  # stopping this tick: an input or a prediction was not finite
+BOUND_TRACTION = "traction"  # a faster speed approached at the traction-limited rate
 GRAVITY_MPS2 = 9.81
 BOUND_RAMP_ENTRY = "ramp_entry"  # crawling onto a ramp the vehicle is not lined up with
 BOUND_STALE = "stale_pose"  # slowed (or stopped) because the pose is old (odometry dropout)
 # The vehicle's effective wheel separation (section III-A), for the inner wheels' speed.
 VEHICLE_TRACK_M = VehicleParams().effective_track_m
+# Half the wheelbase plus a wheel radius (0.131 + 0.098 m): how far the tyres reach along
+# the path either side of the vehicle's centre.
+VEHICLE_HALF_LENGTH_M = 0.5 * VehicleParams().wheelbase_m + VehicleParams().wheel_radius_m
 
 
 @dataclasses.dataclass(frozen=True)
@@ -164,6 +168,13 @@ class PlannerParams:
     # stack does), arriving within the goal radius at sqrt(2 a r) at most. On ice a vehicle
     # that slides past the goal turns back across its own corridor.
     stop_at_goal: bool = True
+    # Beyond the paper: the command rises by at most this share of mu g per second (the
+    # lowest mu under the tyres), as traction control does. A step from 0.2 to 1.35 m/s on
+    # mu 0.03 spun the wheels, and spinning tyres have no side grip left: the vehicle turned
+    # against pure pursuit's command and touched a wall (random course seed 1 no. 75). Half
+    # of mu g leaves sqrt(1 - 0.5^2) = 87% of the friction for steering (friction circle);
+    # braking is not limited (the envelope brakes at the measured rate). inf: no limit.
+    traction_accel_share: float = 1.0
     pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
 
     def __post_init__(self) -> None:
@@ -173,11 +184,72 @@ class PlannerParams:
         ):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}: {getattr(self, name)!r} is not one of {allowed}")
+        if not self.traction_accel_share > 0.0:
+            raise ValueError(f"traction_accel_share: {self.traction_accel_share} must be > 0")
 
     @property
     def envelope_reach_m(self) -> float:
         """Returns how far before a turn or ramp the envelope wants its speed reached."""
         return self.pursuit.horizon_m + self.envelope_margin_m
+
+
+def _parse_value(text: str, like: Any) -> Any:
+    """Returns `text` as the type of `like` (bool: true/false, int, float or str)."""
+    if isinstance(like, bool):
+        if text.lower() not in ("true", "false"):
+            raise ValueError(f"{text!r} is not true or false")
+        return text.lower() == "true"
+    if isinstance(like, int):
+        return int(text)
+    if isinstance(like, float):
+        value = float(text)
+        if math.isnan(value):
+            raise ValueError(f"{text!r} is not a number")
+        return value
+    return text
+
+
+def params_with(
+    overrides: list[str] | tuple[str, ...], base: PlannerParams | None = None
+) -> PlannerParams:
+    """Returns `base` (default settings) with 'NAME=VALUE' overrides applied, for ablations.
+
+    NAME is a field of `PlannerParams` or `pursuit.FIELD` of its `PursuitParams`; VALUE is read
+    as the field's type. Raises ValueError naming every override that cannot be applied.
+    """
+    params = base if base is not None else PlannerParams()
+    top: dict[str, Any] = {}
+    pursuit: dict[str, Any] = {}
+    problems = []
+    for spec in overrides:
+        name, sep, text = spec.partition("=")
+        name, text = name.strip(), text.strip()
+        owner, field = (
+            (params.pursuit, name[len("pursuit.") :])
+            if name.startswith("pursuit.")
+            else (params, name)
+        )
+        fields = {f.name for f in dataclasses.fields(owner)} - {"pursuit"}
+        if not sep or not text:
+            problems.append(f"{spec!r}: expected NAME=VALUE")
+            continue
+        if field not in fields:
+            problems.append(f"{spec!r}: {name!r} is not a planner setting")
+            continue
+        try:
+            value = _parse_value(text, getattr(owner, field))
+        except ValueError as err:
+            problems.append(f"{spec!r}: {err}")
+            continue
+        (pursuit if owner is params.pursuit else top)[field] = value
+    if problems:
+        raise ValueError("; ".join(problems))
+    try:
+        if pursuit:
+            top["pursuit"] = dataclasses.replace(params.pursuit, **pursuit)
+        return dataclasses.replace(params, **top)
+    except ValueError as err:
+        raise ValueError(f"{', '.join(overrides)}: {err}") from None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -232,7 +304,13 @@ def alignment_gate(
     flat_mps: float, previous_mps: float, aligned_ticks: int, required_ticks: int
 ) -> tuple[float, bool]:
     """Returns (speed, held): a speed above the previous command is taken only after
-    `required_ticks` aligned ticks (eq. 4); a lower one is always taken at once."""
+    `required_ticks` aligned ticks (eq. 4); a lower one is always taken at once.
+
+    "The current speed is held" (section V-B-2) is read as the last command, not the
+    measured speed: on ice the vehicle slides faster than it is commanded, and holding the
+    measured speed raised the command while misaligned (random course seed 2 no. 14, at
+    mu 0.012, then stalled; docs/planner.md).
+    """
     if flat_mps > previous_mps and aligned_ticks < required_ticks:
         return previous_mps, True
     return flat_mps, False
@@ -344,6 +422,9 @@ class AdaptivePlanner:
         self._curves: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
         self._rejected: set[int] = set()
         self._aligned_ticks = 0
+        self._first_tick = True
+        spacing = paths[0].spacing_m if paths else 0.1
+        self._footprint_points = max(1, math.ceil(VEHICLE_HALF_LENGTH_M / spacing))
         self._held_ticks = 0
         self._still_ticks = 0
         self._unpin_ticks = 0
@@ -492,13 +573,14 @@ class AdaptivePlanner:
             flat = min(max(pred.value_mps, 0.0), p.top_speed_mps)
             why_flat = f"turn {math.degrees(theta):.0f} deg within L={lookahead:g} m at mu={mu:g}"
 
-        # Alignment check (eq. 4) against the path from the vehicle to the pursuit goal: the
-        # nearest point's heading alone still points along the leg before a corner while the
-        # vehicle is already in the turn. Then the speed decision block (V-C-3).
+        # Alignment check (eq. 4; psi_tau by `alignment_reference`). A vehicle parked at the
+        # start is not mid-swing: aligned on its first tick, it counts as aligned n_a ticks.
+        # Then the speed decision block (V-C-3).
         if self._misalignment_rad(path, i, obs) < p.alignment_eps_rad:
-            self._aligned_ticks += 1
+            self._aligned_ticks = p.alignment_ticks if self._first_tick else self._aligned_ticks + 1
         else:
             self._aligned_ticks = 0
+        self._first_tick = False
         v, held = alignment_gate(flat, self._previous_mps, self._aligned_ticks, p.alignment_ticks)
         bound = BOUND_HOLD if held else BOUND_FLAT
         why = (
@@ -530,6 +612,13 @@ class AdaptivePlanner:
                     else f"pose {age:.2f} s old (>= {p.pose_stop_age_s:g} s): stop until fresh"
                 )
         v = min(max(v, 0.0), p.top_speed_mps)
+        limit = self._traction_limit_mps(path_k, i)
+        if v > limit:
+            v, bound, bound_value = limit, BOUND_TRACTION, limit
+            why += (
+                f"; speeding up at {p.traction_accel_share:g} mu g "
+                f"(mu={self._mu_under(path_k, i):g})"
+            )
         w, unpin = self._unpin(obs, v, self._steer(path, i, obs))
         if unpin:
             why += f"; {unpin}"
@@ -537,6 +626,18 @@ class AdaptivePlanner:
         self._fault_ticks = 0
         self._record(obs, s, mu, lookahead, theta, pred, bound, bound_value, why, v)
         return v, w
+
+    def _mu_under(self, k: int, i: int) -> float:
+        """Returns the lowest mu of path k within the vehicle's half length of point i."""
+        r = self._footprint_points
+        return float(self._mu[k][max(0, i - r) : i + r + 1].min())
+
+    def _traction_limit_mps(self, k: int, i: int) -> float:
+        """Returns the fastest command this tick may give: the last one plus what
+        `traction_accel_share` of the friction under the vehicle adds in one tick."""
+        p = self.params
+        accel = p.traction_accel_share * self._mu_under(k, i) * GRAVITY_MPS2
+        return self._previous_mps + accel * p.control_dt_s
 
     def _unpin(self, obs: Observation, v: float, w: float) -> tuple[float, str]:
         """Returns the yaw rate to command and why it was capped ("" if it was not).
@@ -736,7 +837,8 @@ class AdaptivePlanner:
         if not (_finite(mu, decel) and decel > 0.0):
             return "acceleration to the climb not finite"
         room = max(ramp.s_start_m - s_m - p.envelope_reach_m, 0.0)
-        reach = math.sqrt(max(speed_mps, 0.0) ** 2 + 2.0 * decel * room)
+        accel = min(decel, p.traction_accel_share * mu * GRAVITY_MPS2)
+        reach = math.sqrt(max(speed_mps, 0.0) ** 2 + 2.0 * accel * room)
         if reach < lo_mps:
             return (
                 f"climb needs {lo_mps:.2f} m/s but from {max(speed_mps, 0.0):.2f} m/s the "

@@ -154,7 +154,8 @@ def wall_boxes(course: Course) -> list[tuple[np.ndarray, np.ndarray, float, floa
             if n < 3:
                 continue
             d = np.roll(c, -1, axis=0) - c  # segment k: c[k] -> c[k + 1]
-            turn = np.cross(np.roll(d, 1, axis=0), d)  # at vertex k: segment k-1 -> k
+            prev = np.roll(d, 1, axis=0)  # at vertex k: segment k-1 -> k
+            turn = prev[:, 0] * d[:, 1] - prev[:, 1] * d[:, 0]  # z of prev x d
             run = np.where(turn > 0.0, 0.5 * WALL_THICKNESS_M, 0.0)
             for k in range(n):
                 out.append((c[k], c[(k + 1) % n], float(run[k]), float(run[(k + 1) % n])))

@@ -703,12 +703,23 @@ class LearnedSpeedModels:
         can bulge in between: the traversability network gave p = 0.71 to a 0.80 rad
         descent on mu 0.16 that every trial at mu 0.09 and 0.2 flipped on (p <= 0.02 there),
         and the vehicle flipped on it (random course seed 1 no. 5).
+
+        Along mu both neighbours count (neither side is the harder one on a descent: grip
+        flips the vehicle, ice lets it slide). Along length and angle only the easier one
+        (shorter, shallower) does: its robust descent label (`labels.ramp_labels`) already
+        holds on the harder neighbours, so the cell up to the next grid point is covered;
+        taking the harder corner too judged a -0.41 rad descent by the trials at -0.6 rad
+        (the label at -0.5 is itself robust) and capped it at 0.28 m/s on mu 0.9, where
+        every trial at -0.4 rad succeeded at all 20 speeds.
         """
         if not net.grid:
             return []
-        axes = [
-            grid_bracket(net.grid.get(key, ()), x) for key, x in zip(net.inputs, point, strict=True)
-        ]
+        axes = []
+        for key, x in zip(net.inputs, point, strict=True):
+            bracket = grid_bracket(net.grid.get(key, ()), x)
+            if key != "mu":
+                bracket = (min(bracket, key=abs),)
+            axes.append(bracket)
         a, b, c = axes
         return [q for q in itertools.product(a, b, c) if q != point]
 

@@ -61,10 +61,13 @@ def run(
     plot: Path | None = typer.Option(None, help="Write the track coloured by speed (PNG)."),
     fault: list[str] = typer.Option([], help="Inject a fault, KIND=LEVEL (repeatable)."),
     seed: int = typer.Option(0, help="Seed of the injected faults' noise."),
+    param: list[str] = typer.Option(
+        [], "--param", help="adaptive: NAME=VALUE planner setting, repeatable (ablations)."
+    ),
 ) -> None:
     """Drive a course with a planner (paper section VI) and report the outcome."""
     from terrain_speed.baselines import ConstantSpeed, CurvatureRegulated
-    from terrain_speed.planner import AdaptivePlanner
+    from terrain_speed.planner import AdaptivePlanner, PlannerParams, params_with
     from terrain_speed.sim import Controller, Simulation
 
     with _plan_errors():
@@ -84,6 +87,14 @@ def run(
         if plot is not None and plot.suffix.lower() != ".png":
             problems.append(f"--plot: {plot} must end in .png")
         faults = _parse_faults(fault, problems)
+        params = PlannerParams()
+        if param and planner != "adaptive":
+            problems.append("--param: only with --planner adaptive")
+        elif param:
+            try:
+                params = params_with(param)
+            except ValueError as err:
+                problems.append(f"--param: {err}")
         if problems:
             raise InputError(problems)
         course: Course = load_course(course_file)
@@ -91,7 +102,7 @@ def run(
             course = course.with_overrides(friction=mu, deviation_m=delta)
         controller: Controller
         if planner == "adaptive":
-            controller = AdaptivePlanner(load_models(models))
+            controller = AdaptivePlanner(load_models(models), params)
         elif planner == "constant":
             assert speed is not None
             controller = ConstantSpeed(speed)

@@ -106,6 +106,9 @@ def campaign(
     models: Path | None = typer.Option(None, help="adaptive: model directory (default shipped)."),
     fault: list[str] = typer.Option([], "--fault", help="KIND=LEVEL, repeatable (see faults)."),
     fault_seed: int = typer.Option(0, help="Seed of the fault noise."),
+    param: list[str] = typer.Option(
+        [], "--param", help="adaptive: NAME=VALUE planner setting, repeatable (ablations)."
+    ),
     workers: int = typer.Option(
         min(4, os.cpu_count() or 1), help="Worker processes (1: in this process)."
     ),
@@ -123,6 +126,7 @@ def campaign(
             models_dir=str(models) if models is not None else None,
             faults=tuple(fault),
             fault_seed=fault_seed,
+            params=tuple(param),
         )
         settings = CampaignSettings(
             workers=workers, executor=executor, best_constant=not no_best_constant

@@ -106,6 +106,28 @@ def test_the_store_resumes_and_reruns_only_what_is_missing_or_corrupt(tmp_path):
     assert healed.summary == summarise("constant-1", [records["a.yaml"], records["b.yaml"]], {})
 
 
+def test_records_of_other_code_or_models_run_again(tmp_path, monkeypatch):
+    import terrain_speed.campaign as campaign
+
+    _write(tmp_path, "a.yaml", FLAT)
+    run_campaign(tmp_path, CONSTANT, NO_BEST)
+    monkeypatch.setattr(campaign, "code_sha256", lambda: "other code")
+    again = run_campaign(tmp_path, CONSTANT, NO_BEST)
+    assert again.ran == 1 and any("other code" in w for w in again.warnings)
+    assert run_campaign(tmp_path, CONSTANT, NO_BEST).ran == 0  # rerun under this "code"
+    # An adaptive record is also tied to its model files' bytes.
+    import shutil
+
+    from terrain_speed.speed_models import DEFAULT_MODELS_DIR
+
+    copy = shutil.copytree(DEFAULT_MODELS_DIR, tmp_path / "models")
+    shipped = campaign.models_sha256(PlannerChoice("adaptive"))
+    assert campaign.models_sha256(PlannerChoice("adaptive", models_dir=str(copy))) == shipped
+    (copy / "flat.json").write_text((copy / "flat.json").read_text() + " ")
+    assert campaign.models_sha256(PlannerChoice("adaptive", models_dir=str(copy))) != shipped
+    assert campaign.models_sha256(CONSTANT) == ""
+
+
 def test_a_process_pool_gives_the_same_records(tmp_path):
     for name, data in (("a.yaml", FLAT), ("b.yaml", {**FLAT, "name": "b", "friction": 0.05})):
         _write(tmp_path / "one", name, data)

@@ -8,6 +8,7 @@ half of one; their checksums let a reader name a corrupt or truncated file inste
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 from pathlib import Path
@@ -46,3 +47,26 @@ def sha256_bytes(data: bytes) -> str:
 def sha256_file(path: Path) -> str:
     """Returns the hex sha256 of a file's bytes."""
     return sha256_bytes(Path(path).read_bytes())
+
+
+@functools.cache
+def code_sha256() -> str:
+    """Returns a sha256 over this package's Python sources (relative names and bytes).
+
+    Cached results (campaign records, case-study cells) carry it, so that results of other
+    code are run again instead of being read back as if they were this code's.
+    """
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for f in sorted(root.rglob("*.py")):
+        h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()
+
+
+def directory_sha256(directory: Path) -> str:
+    """Returns a sha256 over a directory's visible files (names and bytes; not recursive)."""
+    h = hashlib.sha256()
+    for f in sorted(Path(directory).iterdir()):
+        if f.is_file() and not f.name.startswith("."):
+            h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()

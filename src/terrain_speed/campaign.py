@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 from shapely.geometry import Polygon
 
-from terrain_speed.artifacts import ProblemError, write_atomic
+from terrain_speed.artifacts import ProblemError, code_sha256, directory_sha256, write_atomic
 from terrain_speed.artifacts import sha256_file as file_sha256
 from terrain_speed.baselines import ConstantSpeed, best_safe_constant_speed
 from terrain_speed.course import Course, CourseError, load_course
@@ -116,6 +116,17 @@ def load_models(models_dir: str | None) -> Any:
     return _MODELS_CACHE[models_dir]
 
 
+def models_sha256(choice: PlannerChoice) -> str:
+    """Returns the sha256 of the model files an adaptive choice runs ("" for the others)."""
+    if choice.name != "adaptive":
+        return ""
+    if choice.models_dir is not None:
+        return directory_sha256(Path(choice.models_dir))
+    from terrain_speed.speed_models import DEFAULT_MODELS_DIR
+
+    return directory_sha256(DEFAULT_MODELS_DIR)
+
+
 def make_controller(choice: PlannerChoice) -> Controller:
     """Returns a fresh controller for `choice` (without faults)."""
     if choice.name == "constant":
@@ -190,6 +201,8 @@ def run_planner_on(path: Path, choice: PlannerChoice) -> dict[str, Any]:
         "version": FORMAT_VERSION,
         "course": path.name,
         "course_sha256": file_sha256(path),
+        "code_sha256": code_sha256(),
+        "models_sha256": models_sha256(choice),
         "planner": choice.label(),
         "error": "",
     }
@@ -226,6 +239,7 @@ def best_constant_on(path: Path) -> dict[str, Any]:
         "version": FORMAT_VERSION,
         "course": path.name,
         "course_sha256": file_sha256(path),
+        "code_sha256": code_sha256(),
         "error": "",
     }
     try:
@@ -432,16 +446,28 @@ def run_campaign(
     warnings += best_warnings
     digests = {f.name: file_sha256(f) for f in files}
 
-    def fresh(records: dict[str, dict[str, Any]], name: str) -> bool:
+    code, models = code_sha256(), models_sha256(choice)
+    stale: dict[str, int] = {"runs": 0, "best constants": 0}
+
+    def fresh(records: dict[str, dict[str, Any]], name: str, kind: str) -> bool:
         r = records.get(name)
-        return r is not None and r.get("course_sha256") == digests[name]
+        if r is None or r.get("course_sha256") != digests[name]:
+            return False
+        same = r.get("code_sha256") == code and (
+            kind != "runs" or r.get("models_sha256", "") == models
+        )
+        stale[kind] += not same
+        return same
 
     tasks = []
     for f in files:
-        need_run = not fresh(done, f.name)
-        need_best = settings.best_constant and not fresh(best, f.name)
+        need_run = not fresh(done, f.name, "runs")
+        need_best = settings.best_constant and not fresh(best, f.name, "best constants")
         if need_run or need_best:
             tasks.append((str(f), choice, need_run, need_best))
+    for kind, n in stale.items():
+        if n:
+            warnings.append(f"{n} {kind} recorded by other code or models: run again")
     ran = 0
     for run, best_record in _run_tasks(tasks, settings):
         if best_record is not None:

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import terrain_speed
-from terrain_speed.artifacts import sha256_bytes, write_atomic
+from terrain_speed.artifacts import code_sha256, directory_sha256, sha256_bytes, write_atomic
 from terrain_speed.baselines import ConstantSpeed, CurvatureRegulated, best_safe_constant_speed
 from terrain_speed.course import Course, build_course, load_course, parse_course
 from terrain_speed.planner import AdaptivePlanner, PlannerParams
@@ -194,11 +194,7 @@ def run_cell(
 
 def models_key(models_dir: Path) -> str:
     """Returns a sha256 over a models directory's files (names and bytes)."""
-    h = hashlib.sha256()
-    for f in sorted(Path(models_dir).iterdir()):
-        if f.is_file() and not f.name.startswith("."):
-            h.update(f.name.encode() + b"\0" + f.read_bytes())
-    return h.hexdigest()
+    return directory_sha256(models_dir)
 
 
 def cell_key(course: Course, variant: str, mu: float, planner: str, models: str) -> str:
@@ -214,6 +210,7 @@ def cell_key(course: Course, variant: str, mu: float, planner: str, models: str)
         # Only the adaptive planner's cells depend on its settings.
         "planner_params": repr(PlannerParams()) if planner == "adaptive" else "",
         "package": terrain_speed.__version__,
+        "code": code_sha256(),  # a code change reruns the cells (planner, physics, loop)
     }
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
@@ -249,7 +246,7 @@ def run_case_study(
     """Runs every (mu, variant, planner) cell and returns them in that order.
 
     With `cache_dir`, a cell whose key (course, cell, `models_id`, vehicle, physics, planner
-    settings, package version) was run before is read back instead of run again.
+    settings, package version and code) was run before is read back instead of run again.
     """
     base = course or load_course(course_path())
     cells = []

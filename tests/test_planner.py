@@ -215,7 +215,7 @@ def test_alignment_check_delays_speeding_up_and_trace_says_why():
     n_a = planner.params.alignment_ticks
     # Parked, lined up with the path: not mid-swing, so the first tick may speed up.
     assert planner(_obs(0.0, 0.0, 0.0, path, t=0.0))[0] == 2.0
-    planner._previous_mps = 0.5  # as if braked for a turn just passed
+    planner._previous_mps = planner._target_mps = 0.5  # as if braked for a turn just passed
     # Misaligned by more than epsilon: the counter restarts and the speed is held...
     planner(_obs(1.0, 0.0, 0.5, path, t=0.02))
     trace = planner.decision_trace()
@@ -423,7 +423,7 @@ def test_a_ramp_is_approached_at_a_crawl_when_not_lined_up_with_it():
     planner = AdaptivePlanner(AnalyticModels(), params)
     course = _ramp_course()
     (path,) = _reset(planner, course)
-    planner._previous_mps = 1.0  # arriving at 1 m/s
+    planner._previous_mps = planner._target_mps = 1.0  # arriving at 1 m/s
     # 1 m before the climb, 0.2 rad off its heading: at most the crawl speed.
     speeds = [_command_at(planner, path, 9.0, 0.2, 1.0) for _ in range(3)]
     assert max(speeds) <= params.ramp_entry_crawl_mps + 1e-9
@@ -441,7 +441,7 @@ def test_no_speed_up_on_a_ramp():
     planner = AdaptivePlanner(AnalyticModels(), PlannerParams())
     (path,) = _reset(planner, _ramp_course())
     # Slow at the ramp's start, then on the ramp with the flat network wanting top speed.
-    planner._previous_mps = 0.4  # the command when the vehicle reached the ramp
+    planner._previous_mps = planner._target_mps = 0.4  # the command at the ramp
     speeds = [_command_at(planner, path, 10.2 + 0.02 * k, 0.0, 0.4) for k in range(30)]
     assert max(speeds) <= 0.4 + 1e-9
 

@@ -429,6 +429,7 @@ class AdaptivePlanner:
         self._still_ticks = 0
         self._unpin_ticks = 0
         self._previous_mps = 0.0
+        self._target_mps = 0.0  # the speed the rules allow, before the traction limit
         # Per ramp (path, index): the command when the vehicle reached its start (no speed-up
         # on a ramp), and whether it came in off-heading (then it crawls over the whole ramp).
         self._ramp_entry_mps: dict[tuple[int, int], float] = {}
@@ -581,7 +582,7 @@ class AdaptivePlanner:
         else:
             self._aligned_ticks = 0
         self._first_tick = False
-        v, held = alignment_gate(flat, self._previous_mps, self._aligned_ticks, p.alignment_ticks)
+        v, held = alignment_gate(flat, self._target_mps, self._aligned_ticks, p.alignment_ticks)
         bound = BOUND_HOLD if held else BOUND_FLAT
         why = (
             f"heading off the path for {p.alignment_ticks - self._aligned_ticks} more tick(s)"
@@ -612,7 +613,11 @@ class AdaptivePlanner:
                     else f"pose {age:.2f} s old (>= {p.pose_stop_age_s:g} s): stop until fresh"
                 )
         v = min(max(v, 0.0), p.top_speed_mps)
-        limit = self._traction_limit_mps(path_k, i)
+        # Eq. (4) holds this target, not the command on its way up to it: under odometry
+        # noise eq. 4 passes for single ticks, and a hold of the ramping command would let it
+        # rise by one tick's worth per pass (0.3 m/s for 300 s on mu 0.009, case study).
+        self._target_mps = v
+        limit = self._traction_limit_mps(path_k, i, obs.speed_mps)
         if v > limit:
             v, bound, bound_value = limit, BOUND_TRACTION, limit
             why += (
@@ -632,12 +637,15 @@ class AdaptivePlanner:
         r = self._footprint_points
         return float(self._mu[k][max(0, i - r) : i + r + 1].min())
 
-    def _traction_limit_mps(self, k: int, i: int) -> float:
-        """Returns the fastest command this tick may give: the last one plus what
-        `traction_accel_share` of the friction under the vehicle adds in one tick."""
+    def _traction_limit_mps(self, k: int, i: int, speed_mps: float) -> float:
+        """Returns the fastest command this tick may give: the current speed (the last
+        command or the measured speed, whichever is higher) plus what `traction_accel_share`
+        of the friction under the vehicle adds in one tick. From the measured speed too, so
+        that a command that dipped for a tick while the vehicle kept its speed (odometry
+        noise) is not ramped up again from the dip."""
         p = self.params
         accel = p.traction_accel_share * self._mu_under(k, i) * GRAVITY_MPS2
-        return self._previous_mps + accel * p.control_dt_s
+        return max(self._previous_mps, speed_mps) + accel * p.control_dt_s
 
     def _unpin(self, obs: Observation, v: float, w: float) -> tuple[float, str]:
         """Returns the yaw rate to command and why it was capped ("" if it was not).
@@ -998,7 +1006,7 @@ class AdaptivePlanner:
 
     def _stop(self, obs: Observation, bound: str, why: str) -> tuple[float, float]:
         """Commands 0 m/s (steering on if the pose can be trusted) and records why."""
-        self._previous_mps = 0.0
+        self._previous_mps = self._target_mps = 0.0
         w = 0.0
         if self._pose_ok(obs):
             w = self._steer(self._paths[self.active_path], obs.path_index, obs)

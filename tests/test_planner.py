@@ -613,3 +613,20 @@ def test_the_command_rises_at_most_mu_g_and_falls_at_once(mu):
     (path,) = _reset(slow, _course(STRAIGHT, mu=mu))
     slow._previous_mps = 2.0  # as if at top speed: the lower speed is taken at once
     assert slow(_obs(1.0, 0.0, 0.0, path))[0] == pytest.approx(0.5)
+
+
+def test_eq_4_holds_the_target_and_the_ramp_goes_on_to_it():
+    """Once eq. 4 has let the target rise, misaligned ticks hold the target, not the ramp:
+    under odometry noise eq. 4 passes for single ticks, and holding the ramping command
+    would let it rise by one tick's worth per pass."""
+    planner = AdaptivePlanner(AnalyticModels())
+    (path,) = _reset(planner, _course(STRAIGHT, mu=0.1))
+    step = planner.params.traction_accel_share * 0.1 * 9.81 * planner.params.control_dt_s
+    vs = [planner(_obs(1.0, 0.0, 0.0, path))[0]]  # parked and aligned: the target is 2 m/s
+    for k in range(9):
+        yaw = 0.5 if k % 2 == 0 else 0.0  # misaligned every other tick
+        vs.append(planner(_obs(1.0, 0.0, yaw, path, t=0.02 * (k + 1)))[0])
+    assert np.diff([0.0, *vs]) == pytest.approx([step] * 10)
+    # The ramp starts from the measured speed when the vehicle is faster than the command.
+    fast = planner(_obs(1.0, 0.0, 0.0, path, t=0.3, v=1.0))[0]
+    assert fast == pytest.approx(1.0 + step)

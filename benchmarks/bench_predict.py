@@ -100,7 +100,7 @@ def main() -> None:
     print("(a) one adjusted prediction, K = 10, numpy only (median of blocks of 1000 calls)")
     for name, us in bench_predict().items():
         if name.startswith("guarded"):
-            print(f"  {name:36s} {us:6.1f} us   (up to 9 predictions, once per ramp)")
+            print(f"  {name:36s} {us:6.1f} us   (point + 2 corners, once per ramp)")
             continue
         verdict = "ok" if us <= TARGET_PREDICT_US else "OVER TARGET"
         print(f"  {name:36s} {us:6.1f} us   target <= {TARGET_PREDICT_US:g} us  {verdict}")

@@ -171,9 +171,10 @@ class PlannerParams:
     # Beyond the paper: the command rises by at most this share of mu g per second (the
     # lowest mu under the tyres), as traction control does. A step from 0.2 to 1.35 m/s on
     # mu 0.03 spun the wheels, and spinning tyres have no side grip left: the vehicle turned
-    # against pure pursuit's command and touched a wall (random course seed 1 no. 75). Half
-    # of mu g leaves sqrt(1 - 0.5^2) = 87% of the friction for steering (friction circle);
-    # braking is not limited (the envelope brakes at the measured rate). inf: no limit.
+    # against pure pursuit's command and touched a wall (random course seed 1 no. 75). The
+    # vehicle speeds up at about mu g anyway, so 1 costs little time; 0.5 (87 % of the
+    # friction left for steering) cost 2-6 % of median time on random courses. Braking is
+    # not limited (the envelope brakes at the measured rate). inf: no limit.
     traction_accel_share: float = 1.0
     pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
 
@@ -423,8 +424,7 @@ class AdaptivePlanner:
         self._rejected: set[int] = set()
         self._aligned_ticks = 0
         self._first_tick = True
-        spacing = paths[0].spacing_m if paths else 0.1
-        self._footprint_points = max(1, math.ceil(VEHICLE_HALF_LENGTH_M / spacing))
+        self._footprint_points = max(1, math.ceil(VEHICLE_HALF_LENGTH_M / paths[0].spacing_m))
         self._held_ticks = 0
         self._still_ticks = 0
         self._unpin_ticks = 0
@@ -617,13 +617,11 @@ class AdaptivePlanner:
         # noise eq. 4 passes for single ticks, and a hold of the ramping command would let it
         # rise by one tick's worth per pass (0.3 m/s for 300 s on mu 0.009, case study).
         self._target_mps = v
-        limit = self._traction_limit_mps(path_k, i, obs.speed_mps)
+        mu_tyres = self._mu_under(path_k, i)
+        limit = self._traction_limit_mps(mu_tyres, obs.speed_mps)
         if v > limit:
             v, bound, bound_value = limit, BOUND_TRACTION, limit
-            why += (
-                f"; speeding up at {p.traction_accel_share:g} mu g "
-                f"(mu={self._mu_under(path_k, i):g})"
-            )
+            why += f"; speeding up at {p.traction_accel_share:g} mu g (mu={mu_tyres:g})"
         w, unpin = self._unpin(obs, v, self._steer(path, i, obs))
         if unpin:
             why += f"; {unpin}"
@@ -637,14 +635,14 @@ class AdaptivePlanner:
         r = self._footprint_points
         return float(self._mu[k][max(0, i - r) : i + r + 1].min())
 
-    def _traction_limit_mps(self, k: int, i: int, speed_mps: float) -> float:
+    def _traction_limit_mps(self, mu_tyres: float, speed_mps: float) -> float:
         """Returns the fastest command this tick may give: the current speed (the last
         command or the measured speed, whichever is higher) plus what `traction_accel_share`
-        of the friction under the vehicle adds in one tick. From the measured speed too, so
+        of the friction under the tyres adds in one tick. From the measured speed too, so
         that a command that dipped for a tick while the vehicle kept its speed (odometry
         noise) is not ramped up again from the dip."""
         p = self.params
-        accel = p.traction_accel_share * self._mu_under(k, i) * GRAVITY_MPS2
+        accel = p.traction_accel_share * mu_tyres * GRAVITY_MPS2
         return max(self._previous_mps, speed_mps) + accel * p.control_dt_s
 
     def _unpin(self, obs: Observation, v: float, w: float) -> tuple[float, str]:

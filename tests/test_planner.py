@@ -630,3 +630,26 @@ def test_eq_4_holds_the_target_and_the_ramp_goes_on_to_it():
     # The ramp starts from the measured speed when the vehicle is faster than the command.
     fast = planner(_obs(1.0, 0.0, 0.0, path, t=0.3, v=1.0))[0]
     assert fast == pytest.approx(1.0 + step)
+
+
+def test_the_traction_limit_reads_the_lowest_mu_under_the_tyres():
+    """A vehicle whose centre has just left an icy patch still has its rear tyres on it."""
+    ice = {"friction": 0.05, "polygon": [[0, -2], [5, -2], [5, 2], [0, 2]]}
+    course = build_course(
+        parse_course(
+            {
+                "name": "t",
+                "friction": 1.0,
+                "deviation_m": 1.0,
+                "walls": False,
+                "paths": STRAIGHT,
+                "zones": [ice],
+            }  # fmt: skip
+        )
+    )
+    dt = PlannerParams().control_dt_s
+    for x, mu in ((5.1, 0.05), (5.5, 1.0)):  # 0.1 m past the patch: rear tyres on it
+        planner = AdaptivePlanner(AnalyticModels())
+        (path,) = _reset(planner, course)
+        v = planner(_obs(x, 0.0, 0.0, path))[0]
+        assert v == pytest.approx(mu * 9.81 * dt), x

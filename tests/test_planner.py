@@ -644,7 +644,7 @@ def test_the_traction_limit_reads_the_lowest_mu_under_the_tyres():
                 "walls": False,
                 "paths": STRAIGHT,
                 "zones": [ice],
-            }  # fmt: skip
+            }
         )
     )
     dt = PlannerParams().control_dt_s

@@ -111,7 +111,7 @@ def test_records_of_other_code_or_models_run_again(tmp_path, monkeypatch):
 
     _write(tmp_path, "a.yaml", FLAT)
     run_campaign(tmp_path, CONSTANT, NO_BEST)
-    monkeypatch.setattr(campaign, "code_sha256", lambda: "other code")
+    monkeypatch.setattr(campaign, "code_sha256", lambda root=None: f"other code {root}")
     again = run_campaign(tmp_path, CONSTANT, NO_BEST)
     assert again.ran == 1 and any("other code" in w for w in again.warnings)
     assert run_campaign(tmp_path, CONSTANT, NO_BEST).ran == 0  # rerun under this "code"
@@ -263,3 +263,27 @@ def test_planner_settings_label_the_store_and_reach_the_planner():
     assert choice.problems() == []
     assert make_controller(choice).params.alignment_ticks == 0  # type: ignore[attr-defined]
     assert any("--param" in p for p in PlannerChoice("adaptive", params=("x=1",)).problems())
+
+
+def test_best_constants_rerun_only_when_the_simulation_code_changes(tmp_path, monkeypatch):
+    import terrain_speed.campaign as campaign
+    from terrain_speed.artifacts import module_closure
+
+    closure = module_closure(campaign.BEST_CONSTANT_CODE)
+    assert {"baselines", "sim", "scene", "vehicle", "pursuit", "course"} <= closure
+    assert not {"planner", "speed_models", "campaign", "train"} & closure
+    _write(tmp_path, "a.yaml", FLAT)
+    with_best = CampaignSettings(workers=1)
+
+    def code(planner: str, physics: str):  # type: ignore[no-untyped-def]
+        return lambda root=None: physics if root == campaign.BEST_CONSTANT_CODE else planner
+
+    monkeypatch.setattr(campaign, "code_sha256", code("planner 1", "physics 1"))
+    run_campaign(tmp_path, CONSTANT, with_best)
+    best = tmp_path / STORE_DIR / BEST_FILE
+    monkeypatch.setattr(campaign, "code_sha256", code("planner 2", "physics 1"))
+    assert run_campaign(tmp_path, CONSTANT, with_best).ran == 1
+    assert len(_lines(best)) == 1  # the planner changed: the best constant still holds
+    monkeypatch.setattr(campaign, "code_sha256", code("planner 2", "physics 2"))
+    out = run_campaign(tmp_path, CONSTANT, with_best)
+    assert out.ran == 0 and len(_lines(best)) == 2  # the simulation changed: searched again

@@ -8,6 +8,7 @@ half of one; their checksums let a reader name a corrupt or truncated file inste
 
 from __future__ import annotations
 
+import ast
 import functools
 import hashlib
 import os
@@ -49,17 +50,50 @@ def sha256_file(path: Path) -> str:
     return sha256_bytes(Path(path).read_bytes())
 
 
+_PACKAGE_DIR = Path(__file__).resolve().parent
+
+
+def module_closure(root: str) -> frozenset[str]:
+    """Returns the package modules `root` imports, directly or through others, itself included
+    (module names as in `terrain_speed.<name>`; read from the sources' import statements,
+    function-level imports too)."""
+    seen: set[str] = set()
+    todo = [root]
+    while todo:
+        name = todo.pop()
+        path = _PACKAGE_DIR / (name.replace(".", "/") + ".py")
+        if name in seen or not path.exists():
+            continue
+        seen.add(name)
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module:
+                mods = [node.module]
+            elif isinstance(node, ast.Import):
+                mods = [a.name for a in node.names]
+            else:
+                continue
+            todo += [
+                m.removeprefix("terrain_speed.") for m in mods if m.startswith("terrain_speed.")
+            ]
+    return frozenset(seen)
+
+
 @functools.cache
-def code_sha256() -> str:
-    """Returns a sha256 over this package's Python sources (relative names and bytes).
+def code_sha256(root: str | None = None) -> str:
+    """Returns a sha256 over this package's Python sources (relative names and bytes): all of
+    them, or with `root` only the modules it depends on (`module_closure`).
 
     Cached results (campaign records, case-study cells) carry it, so that results of other
-    code are run again instead of being read back as if they were this code's.
+    code are run again instead of being read back as if they were this code's; a result that
+    depends on part of the package (the best constant speed: the simulation, not the
+    planner) is keyed by that part, so that a planner change does not rerun it.
     """
-    root = Path(__file__).resolve().parent
+    names = module_closure(root) if root is not None else None
     h = hashlib.sha256()
-    for f in sorted(root.rglob("*.py")):
-        h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes())
+    for f in sorted(_PACKAGE_DIR.rglob("*.py")):
+        rel = f.relative_to(_PACKAGE_DIR).as_posix()
+        if names is None or rel.removesuffix(".py").replace("/", ".") in names:
+            h.update(rel.encode() + b"\0" + f.read_bytes())
     return h.hexdigest()
 
 

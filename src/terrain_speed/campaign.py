@@ -48,6 +48,9 @@ STORE_DIR = "campaign"
 BEST_FILE = "best_constant.jsonl"
 RAMP_MARGIN_M = 0.5  # about the vehicle's length: stuck at the foot or tumbling off the end
 FORMAT_VERSION = 1
+# The best constant speed depends on the simulation and the constant-speed baseline, not on
+# the planner or the models: its records are keyed by that part of the code only.
+BEST_CONSTANT_CODE = "baselines"
 
 
 class CampaignError(ProblemError):
@@ -239,7 +242,7 @@ def best_constant_on(path: Path) -> dict[str, Any]:
         "version": FORMAT_VERSION,
         "course": path.name,
         "course_sha256": file_sha256(path),
-        "code_sha256": code_sha256(),
+        "code_sha256": code_sha256(BEST_CONSTANT_CODE),
         "error": "",
     }
     try:
@@ -446,14 +449,15 @@ def run_campaign(
     warnings += best_warnings
     digests = {f.name: file_sha256(f) for f in files}
 
-    code, models = code_sha256(), models_sha256(choice)
+    models = models_sha256(choice)
+    code = {"runs": code_sha256(), "best constants": code_sha256(BEST_CONSTANT_CODE)}
     stale: dict[str, int] = {"runs": 0, "best constants": 0}
 
     def fresh(records: dict[str, dict[str, Any]], name: str, kind: str) -> bool:
         r = records.get(name)
         if r is None or r.get("course_sha256") != digests[name]:
             return False
-        same = r.get("code_sha256") == code and (
+        same = r.get("code_sha256") == code[kind] and (
             kind != "runs" or r.get("models_sha256", "") == models
         )
         stale[kind] += not same

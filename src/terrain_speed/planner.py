@@ -18,7 +18,7 @@ turn scan              reaction rule "table" (the paper's): theta = max |path he
                        speed is the least of them (the current point included)
 alignment check        a higher speed only after |phi_x - psi_tau| < epsilon for n_a ticks
                        (eq. 4; psi_tau: the bearing to the pursuit goal by default); a lower
-                       one at once
+                       one at once; a vehicle parked lined up at the start passes at once
 ramps                  within the sensing range: traversability (V-C-2); if traversable the
                        speed decision block bounds a climb by [uphill minimum, uphill
                        maximum] (the maximum goes beyond the paper: steep climbs flip when
@@ -37,7 +37,8 @@ beyond the paper       a climb's minimum has an energy floor, must be reachable 
                        cannot hold must be left slower than the top speed and than the turns
                        after it allow (else untraversable); a stale pose (`pose_age_s`) caps
                        the speed, down to a stop, except on a ramp; a hold by eq. 4 at rest
-                       creeps; standing still under a command caps the yaw rate (unpin)
+                       creeps; standing still under a command caps the yaw rate (unpin);
+                       the command rises by at most mu g per second (traction limit)
 =====================  ===================================================================
 
 `decision_trace()` returns, per tick, the inputs, the prediction and its sigma, the active

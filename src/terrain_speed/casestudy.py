@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import terrain_speed
-from terrain_speed.artifacts import code_sha256, directory_sha256, sha256_bytes, write_atomic
+from terrain_speed.artifacts import code_sha256, sha256_bytes, write_atomic
 from terrain_speed.baselines import ConstantSpeed, CurvatureRegulated, best_safe_constant_speed
 from terrain_speed.course import Course, build_course, load_course, parse_course
 from terrain_speed.planner import AdaptivePlanner, PlannerParams
@@ -190,11 +190,6 @@ def run_cell(
     result = Simulation(course, vehicle, physics, loop).run(controller)
     speed = controller.speed_mps if isinstance(controller, ConstantSpeed) else None
     return Cell(result_row(course, variant.name, mu, planner, speed, result), result)
-
-
-def models_key(models_dir: Path) -> str:
-    """Returns a sha256 over a models directory's files (names and bytes)."""
-    return directory_sha256(models_dir)
 
 
 def cell_key(course: Course, variant: str, mu: float, planner: str, models: str) -> str:

@@ -297,11 +297,6 @@ def turn_angle_rad(heading_rad: np.ndarray, yaw_rad: float) -> float:
     return float(np.max(np.abs(diff)))
 
 
-def is_aligned(yaw_rad: float, path_heading_rad: float, eps_rad: float) -> bool:
-    """Returns whether eq. (4) holds: |phi_x - psi_tau| < epsilon."""
-    return abs(wrap_angle(yaw_rad - path_heading_rad)) < eps_rad
-
-
 def alignment_gate(
     flat_mps: float, previous_mps: float, aligned_ticks: int, required_ticks: int
 ) -> tuple[float, bool]:

@@ -163,6 +163,7 @@ def demo(
 ) -> None:
     """Sweeps (cached), labels, training, then the case study and its report (section VI)."""
     from terrain_speed import casestudy, report
+    from terrain_speed.artifacts import directory_sha256
 
     with _plan_errors():
         t0 = time.perf_counter()
@@ -191,7 +192,7 @@ def demo(
             base,
             on_cell=show,
             cache_dir=out / "cache" / "cells",
-            models_id=casestudy.models_key(out / "models"),
+            models_id=directory_sha256(out / "models"),
         )
         courses = {
             (mu, v): casestudy.with_variant(base, casestudy.VARIANTS[v], mu)

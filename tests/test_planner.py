@@ -276,6 +276,70 @@ def test_halts_when_no_path_within_half_delta():
     assert planner.decision_trace()["bound"][-1] == BOUND_HALT
 
 
+class SparseIceModels(AnalyticModels):
+    """AnalyticModels as if trained down to mu 0.009 only: below it the flat speed is the
+    edge's x sqrt(mu / 0.009), floored at 0.2 m/s and not vouched for where it falls under."""
+
+    def flat_max_speed(self, mu: float, turn_rad: float, delta_m: float) -> SpeedPrediction:
+        if mu >= 0.009:
+            return super().flat_max_speed(mu, turn_rad, delta_m)
+        v = super().flat_max_speed(0.009, turn_rad, delta_m).value_mps * math.sqrt(mu / 0.009)
+        return SpeedPrediction(max(v, 0.2), v, 0.0, False, "mu below trained", v >= 0.2)
+
+
+ICE_TURN = [[0, 0], [10, 0], [10, 10]]  # a 90 degree corner at 10 m
+
+
+@pytest.mark.parametrize(("mu", "halts"), [(0.005, True), (0.009, False), (0.05, False)])
+def test_a_turn_no_trial_vouches_for_is_refused_at_sensing_range(mu: float, halts: bool):
+    course = _course([{"name": "main", "waypoints": ICE_TURN}], mu=mu)
+    planner = AdaptivePlanner(SparseIceModels())
+    path = _reset(planner, course)[0]
+    v, _ = planner(_obs(0.0, 0.0, 0.0, path))
+    assert (v == 0.0) == halts and (planner.halted is not None) == halts
+    if halts:
+        assert "turn at s=" in planner.halted and "not vouched for" in planner.halted
+        assert "mu=0.005" in planner.halted
+        assert planner.decision_trace()["bound"][-1] == BOUND_HALT
+
+
+def test_a_straight_on_ice_is_vouched_for_and_driven():
+    course = _course([{"name": "main", "waypoints": [[0, 0], [30, 0]]}], mu=0.005)
+    planner = AdaptivePlanner(SparseIceModels())
+    path = _reset(planner, course)[0]
+    v, _ = planner(_obs(0.0, 0.0, 0.0, path))
+    assert v > 0.0 and planner.halted is None
+
+
+def test_an_unvouched_turn_far_ahead_is_refused_only_once_in_sight():
+    course = _course([{"name": "main", "waypoints": [[0, 0], [60, 0], [60, 10]]}], mu=0.005)
+    planner = AdaptivePlanner(SparseIceModels())
+    path = _reset(planner, course)[0]
+    assert planner(_obs(0.0, 0.0, 0.0, path))[0] > 0.0  # 60 m ahead: beyond the 20 m range
+    assert planner(_obs(50.0, 0.0, 0.0, path, t=1.0, v=0.3))[0] == 0.0
+    assert planner.halted is not None and "not vouched for" in planner.halted
+
+
+def test_an_unvouched_turn_is_replanned_around():
+    ice = {"friction": 0.005, "polygon": [[8, -2], [12, -2], [12, 2], [8, 2]]}
+    wide = [[0, 0], [14, 0], [14, 10], [10, 10]]  # its corners lie on the mu 0.05 floor
+    spec = {
+        "name": "t",
+        "friction": 0.05,
+        "deviation_m": 1.0,
+        "zones": [ice],
+        "paths": [{"name": "main", "waypoints": ICE_TURN}, {"name": "wide", "waypoints": wide}],
+    }
+    course = build_course(parse_course(spec))
+    planner = AdaptivePlanner(SparseIceModels())
+    paths = _reset(planner, course)
+    assert course.by_priority()[0] == 0
+    v, _ = planner(_obs(0.0, 0.0, 0.0, paths[0]))
+    assert planner.active_path == 1 and planner.halted is None and v > 0.0
+    events = planner.decision_trace()["events"]
+    assert any("replanned main -> wide (turn at s=" in e and "not vouched" in e for e in events)
+
+
 # --- closed loop in MuJoCo -----------------------------------------------------------------
 def test_an_empty_climb_band_is_not_traversable_and_halts():
     climb = {"at_m": 15.0, "length_m": 1.0, "angle_rad": 0.6}

@@ -137,6 +137,26 @@ def test_out_of_domain_flat_is_conservative_and_reported() -> None:
     assert ref.flat_max_speed(0.5, -1.0, 1.0).in_domain  # a turn's sign does not matter
 
 
+def test_a_turn_extrapolated_below_the_slowest_trained_speed_is_not_vouched_for() -> None:
+    """Below the trained mu the flat speed is the edge's x sqrt(mu / mu_min); where that
+    falls under the slowest trained speed no trial vouches for the floor it is raised to."""
+    mu_lo = LearnedSpeedModels.load().networks["flat"].domain["mu"][0]
+    seen = set()
+    for turn_deg, delta_m in ((0.0, 2.0), (60.0, 1.0), (120.0, 0.3), (160.0, 0.3)):
+        ref, ood = LearnedSpeedModels.load(), LearnedSpeedModels.load()  # same noise draws
+        at_edge = ref.flat_max_speed(mu_lo, math.radians(turn_deg), delta_m)
+        below = ood.flat_max_speed(mu_lo / 4, math.radians(turn_deg), delta_m)
+        assert at_edge.vouched  # in the data: the trials speak for it
+        assert below.vouched == (at_edge.value_mps * 0.5 >= 0.2)
+        assert below.value_mps >= 0.2 and not below.in_domain
+        assert below.vouched or "unvouched" in below.note
+        seen.add(below.vouched)
+    assert seen == {True, False}  # both sides of the rule were asked
+    m = LearnedSpeedModels.load()
+    assert not m.flat_max_speed(mu_lo / 2, math.radians(175), 2.0).vouched  # and sharper
+    assert m.flat_max_speed(0.5, math.radians(175), 2.0).vouched  # in-domain mu: floor stays
+
+
 def test_out_of_domain_ramps_are_conservative_and_reported(models: LearnedSpeedModels) -> None:
     box = models.networks["traversability"].domain
     long_m = box["length_m"][1] * 2

@@ -378,6 +378,21 @@ def climb_energy_speed_mps(angle_rad: float, mu: float, length_m: float, factor:
     return math.sqrt(factor * 2.0 * deficit * length_m) if deficit > 0.0 else 0.0
 
 
+TurnCurve = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+@dataclasses.dataclass(frozen=True)
+class UnvouchedStretch:
+    """Where on a path the flat network's query has no trial behind it (see
+    `AdaptivePlanner._sense_unvouched`): from s_start_m to s_end_m the vehicle would ask it."""
+
+    s_start_m: float
+    s_end_m: float
+    label: str  # "turn at s=12.3 m"
+    detail: str  # the turn, look-ahead and mu
+    note: str  # the prediction's note: which input lay outside the data, and how
+
+
 def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
@@ -416,7 +431,7 @@ class AdaptivePlanner:
         self._ramps = [self._sense_ramps(course, k, p) for k, p in enumerate(paths)]
         self._judged: dict[tuple[int, int], RampJudgement] = {}
         # The envelope's turn-speed curve per mu (the delta is fixed for the course).
-        self._curves: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._curves: dict[float, TurnCurve] = {}
         self._rejected: set[int] = set()
         self._aligned_ticks = 0
         self._first_tick = True
@@ -434,6 +449,9 @@ class AdaptivePlanner:
         self._index_shift = -1  # set on a path switch: the loop's index refers to the old path
         self._trace: list[tuple[Any, ...]] = []
         self._events: list[str] = []
+        self._unvouched = [self._sense_unvouched(k) for k in range(len(paths))]
+        if callable(reseed):
+            reseed()  # the sensing's queries do not change the drive's answers either
 
     def __call__(self, obs: Observation) -> tuple[float, float]:
         """Returns (commanded speed, yaw rate) for this tick and records the decision."""
@@ -468,7 +486,12 @@ class AdaptivePlanner:
                 continue
             judgement = self._judge(path_k, ramp, s, obs.speed_mps)
             if not judgement.traversable:
-                return self._replan_or_halt(obs, ramp, judgement)
+                return self._replan_or_halt(
+                    obs,
+                    f"ramp {ramp.index}",
+                    f"({ramp.length_m:g} m at {ramp.angle_rad:+.2f} rad, mu={ramp.mu:g})",
+                    f"not traversable ({judgement.reason})",
+                )
             lo, hi = judgement.band_mps()
             if not _finite(lo) or math.isnan(hi):
                 return self._fallback(obs, f"ramp {ramp.index} bound not finite")
@@ -526,6 +549,16 @@ class AdaptivePlanner:
             if entry_bound is not None:
                 ramp_bounds.append(entry_bound)
 
+        # Turns on friction below the data's (no trial vouches for any speed): as a ramp.
+        for stretch in self._unvouched[path_k]:
+            if stretch.s_end_m < s:
+                continue
+            if stretch.s_start_m - s > sensing:
+                break
+            return self._replan_or_halt(
+                obs, stretch.label, stretch.detail, f"not vouched for ({stretch.note})"
+            )
+
         if envelope:
             # Braking envelope over the path up to the horizon (the current point included).
             j = min(len(path), i + 1 + int(horizon / path.spacing_m))
@@ -535,7 +568,7 @@ class AdaptivePlanner:
             cached = self._turn_curve(mu)
             if cached is None:
                 return self._fallback(obs, "flat prediction not finite on the turn-speed grid")
-            grid, curve, means, stds = cached
+            grid, curve, means, stds, _ = cached
             flat, kb = braking_envelope(
                 theta_pts, path.s_m[i:j] - s, grid, curve, decel, p.envelope_reach_m
             )
@@ -731,12 +764,90 @@ class AdaptivePlanner:
             mu = mu_ahead
         return mu, decel, horizon
 
-    def _turn_curve(
-        self, mu: float
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
-        """Returns (theta grid, adjusted speed, mean, sigma) of the flat network at (mu, delta),
-        evaluated once per mu and cached; the speed is made non-increasing in theta (a sharper
-        turn never allows more), and is clipped to [0, top speed]."""
+    def _sense_unvouched(self, k: int) -> list[UnvouchedStretch]:
+        """Returns the stretches of path k that lead into a turn no trial vouches for at any
+        speed (`SpeedPrediction.vouched`), in order along the path.
+
+        Beyond the paper: below the trained mu the flat speed is extrapolated (x sqrt(mu /
+        mu_min)) and floored at the slowest trained speed; a turn whose extrapolated speed is
+        below that floor is refused like an untraversable ramp, at sensing range. The turn at
+        a point is the largest heading change within the distance a vehicle creeping at the
+        slowest speed needs to answer for (the envelope's reach plus its braking distance at
+        the lowest mu there), not within Table I's look-ahead: below the trained mu that is
+        the longest bin's 102 m, and the heading changes over 102 m of a winding path are not
+        one turn. Creeping at the floor, a vehicle that started on mu 0.0068 reached a 110
+        degree corner whose outer side was on mu 0.66 and hit the wall (random course seed 4
+        no. 92); braking to a stop at such turns instead (the envelope) slid into the wall on
+        ice (seed 1 no. 84), so the refusal is decided early, with a replan.
+        """
+        p = self.params
+        path = self._paths[k]
+        mus = self._mu[k]
+        n = len(path)
+        probe: dict[float, bool] = {}
+        stretches: list[UnvouchedStretch] = []
+        # Only points a little before a mu where some turn can be unvouched need a look (the
+        # sharpest turn's prediction says whether any can; on most courses none can).
+        for mu_u in np.unique(mus):
+            if math.isfinite(mu_u) and mu_u > 0.0:
+                probe[float(mu_u)] = self.models.flat_max_speed(
+                    float(mu_u), math.pi, self._delta_flat_m
+                ).vouched
+        low = np.flatnonzero(~np.array([probe.get(float(m), True) for m in mus]))
+        if low.size == 0:
+            return stretches
+        decel_low = p.brake_safety_factor * float(self.models.braking_decel_mps2(mus[low].min()))
+        reach_max = p.envelope_reach_m + p.alignment_creep_mps**2 / (2.0 * max(decel_low, 1e-9))
+        ahead = np.searchsorted(low, np.arange(n))  # the next low point at or after each point
+        near = ahead < low.size
+        near[near] &= low[ahead[near]] - np.arange(n)[near] <= reach_max / path.spacing_m + 1
+        last = -2
+        for j in np.flatnonzero(near).tolist():
+            mu, window = float(mus[j]), math.nan
+            for _ in range(4):  # the window grows as a lower mu within it is found
+                decel = p.brake_safety_factor * float(self.models.braking_decel_mps2(mu))
+                if not (math.isfinite(decel) and decel > 0.0):
+                    break
+                window = p.envelope_reach_m + p.alignment_creep_mps**2 / (2.0 * decel)
+                e = min(n, j + 1 + int(window / path.spacing_m))
+                mu_window = float(mus[j:e].min())
+                if mu_window >= mu:
+                    break
+                mu = mu_window
+            if not (_finite(mu, window) and mu > 0.0) or probe.get(mu, True):
+                continue  # a point the runtime falls back on, or one no turn is unvouched at
+            e = min(n, j + 1 + int(window / path.spacing_m))
+            theta = float(np.max(np.abs(wrap_angle(path.heading_rad[j:e] - path.heading_rad[j]))))
+            cached = self._turn_curve(mu)
+            if cached is None:
+                continue
+            grid, vouched = cached[0], cached[4]
+            if vouched[min(len(grid) - 1, int(np.searchsorted(grid, theta)))]:
+                continue
+            s_j = float(path.s_m[j])
+            if j == last + 1 and stretches:
+                stretches[-1] = dataclasses.replace(stretches[-1], s_end_m=s_j)
+            else:
+                note = self.models.flat_max_speed(mu, theta, self._delta_flat_m).note
+                stretches.append(
+                    UnvouchedStretch(
+                        s_j,
+                        s_j,
+                        f"turn at s={s_j:.1f} m",
+                        f"({math.degrees(theta):.0f} deg within {window:.1f} m, mu={mu:g})",
+                        note,
+                    )
+                )
+            last = j
+        for st in stretches:
+            self._events.append(f"path {self._name(k)} {st.label} {st.detail}: {st.note}")
+        return stretches
+
+    def _turn_curve(self, mu: float) -> TurnCurve | None:
+        """Returns (theta grid, adjusted speed, mean, sigma, vouched) of the flat network at
+        (mu, delta), evaluated once per mu and cached; the speed is made non-increasing in
+        theta (a sharper turn never allows more) and is clipped to [0, top speed]; a turn is
+        vouched for if most of its repeats were, and none sharper than an unvouched one is."""
         curve = self._curves.get(mu)
         if curve is None:
             step = self.params.envelope_theta_step_rad
@@ -750,11 +861,13 @@ class AdaptivePlanner:
             if not np.all(np.isfinite(value)):
                 return None  # a broken model: the caller falls back (not cached: asked again)
             value = np.minimum.accumulate(np.clip(value, 0.0, self.params.top_speed_mps))
+            vouched = np.array([np.mean([q.vouched for q in row]) >= 0.5 for row in preds])
             curve = (
                 grid,
                 value,
                 np.array([np.mean([q.mean_mps for q in row]) for row in preds]),
                 np.array([np.mean([q.std_mps for q in row]) for row in preds]),
+                np.logical_and.accumulate(vouched),
             )
             self._curves[mu] = curve
         return curve
@@ -927,25 +1040,32 @@ class AdaptivePlanner:
                 )
         return ""
 
-    def _ramp_ahead_blocked(
+    def _blocked_ahead(
         self, k: int, s_m: float, sensing_m: float, speed_mps: float = math.nan
-    ) -> RampAhead | None:
-        """Returns the first ramp of path k within sensing range of s that is untraversable."""
+    ) -> str:
+        """Returns what blocks path k within sensing range of s (the first untraversable ramp
+        or unvouched turn), or "" if nothing does."""
         for ramp in self._ramps[k]:
             if ramp.s_end_m + self.params.ramp_exit_margin_m < s_m:
                 continue
             if ramp.s_start_m - s_m > sensing_m:
                 break
             if not self._judge(k, ramp, s_m, speed_mps).traversable:
-                return ramp
-        return None
+                return f"ramp {ramp.index} not traversable"
+        for stretch in self._unvouched[k]:
+            if stretch.s_end_m >= s_m and stretch.s_start_m - s_m <= sensing_m:
+                return f"{stretch.label} not vouched for"
+        return ""
 
     # --- replanning ------------------------------------------------------------------------
     def _replan_or_halt(
-        self, obs: Observation, ramp: RampAhead, judgement: RampJudgement
+        self, obs: Observation, label: str, detail: str, verdict: str
     ) -> tuple[float, float]:
         """Switches to the next path by priority that the vehicle is on (within delta/2) and
-        whose ramps in sight are traversable (the paper's modified A*); else stops."""
+        on which nothing in sight blocks it (the paper's modified A*); else stops.
+
+        `label` names the blocker on the active path ("ramp 0"), `detail` describes it and
+        `verdict` says why it blocks ("not traversable (...)")."""
         old = self.active_path
         self._rejected.add(old)
         radius = self.params.replan_radius_fraction * self._delta_m
@@ -961,23 +1081,20 @@ class AdaptivePlanner:
                 continue
             mu, lookahead = self._mu_and_lookahead(k, idx)
             sensing = max(self.params.sensing_range_m, lookahead)
-            blocked = self._ramp_ahead_blocked(k, float(cand.s_m[idx]), sensing, obs.speed_mps)
-            if blocked is not None:
+            blocked = self._blocked_ahead(k, float(cand.s_m[idx]), sensing, obs.speed_mps)
+            if blocked:
                 self._rejected.add(k)
-                tried.append(f"{self._name(k)}: ramp {blocked.index} not traversable")
+                tried.append(f"{self._name(k)}: {blocked}")
                 continue
             self.active_path = k
             self._index_shift = idx
             self._events.append(
                 f"t={obs.time_s:.2f} s: replanned {self._name(old)} -> {self._name(k)} "
-                f"(ramp {ramp.index} of {self._name(old)} not traversable: "
-                f"{judgement.reason})"
+                f"({label} of {self._name(old)} {detail} {verdict})"
             )
             return self(obs)
-        reason = (
-            f"ramp {ramp.index} of path {self._name(old)} ({ramp.length_m:g} m at "
-            f"{ramp.angle_rad:+.2f} rad, mu={ramp.mu:g}) not traversable "
-            f"({judgement.reason}) and no other path" + (f" ({'; '.join(tried)})" if tried else "")
+        reason = f"{label} of path {self._name(old)} {detail} {verdict} and no other path" + (
+            f" ({'; '.join(tried)})" if tried else ""
         )
         return self._halt(obs, reason)
 

@@ -18,7 +18,10 @@ class SpeedPrediction:
     over-prediction is unsafe (flat, downhill, uphill maximum), mean + k*sigma where
     under-prediction is unsafe (uphill minimum), clipped to the vehicle's speed range.
     `in_domain` is False when an input lay outside the training data; then `value_mps` is
-    already made conservative and `note` says which input and how.
+    already made conservative and `note` says which input and how. `vouched` is False when
+    no trial vouches for any speed there: extrapolated beyond the data's harder side, the
+    speed fell below the slowest one ever tried, and `value_mps` is only that floor (the
+    planner treats such a place like an untraversable ramp).
     """
 
     value_mps: float
@@ -26,6 +29,7 @@ class SpeedPrediction:
     std_mps: float
     in_domain: bool = True
     note: str = ""
+    vouched: bool = True
 
 
 class SpeedModels(Protocol):

@@ -553,7 +553,9 @@ class LearnedSpeedModels:
       shallower ramp) the input is clamped to the box: the trained edge is the harder case,
       so its prediction is the conservative one;
     - on the harder side the network is not trusted: flat mu below the trained minimum clamps
-      mu and scales the speed by sqrt(mu / mu_min) (cornering speed ~ sqrt(mu g r)); a turn
+      mu and scales the speed by sqrt(mu / mu_min) (cornering speed ~ sqrt(mu g r)), and where
+      that falls below the slowest trained speed the prediction is floored there with
+      `vouched=False` (no trial drove so slowly; the planner refuses such a turn); a turn
       sharper than trained or a delta tighter than trained gives the slowest trained speed;
       a ramp steeper or more slippery than trained, or longer than trained where friction
       alone cannot hold the vehicle on it (`statically_holdable`), is not traversable (0.0),
@@ -667,11 +669,15 @@ class LearnedSpeedModels:
             notes.append(f"delta {delta_m:g} m above trained {delta_hi:g}: clamped")
             delta_m = delta_hi
         mean, std = self._samplers["flat"].mean_std(math.log10(mu), turn, math.log10(delta_m))
-        value = self._flat_lo if floor else (mean - self._multiple * std) * scale
+        value = (self._flat_lo if floor else mean - self._multiple * std) * scale
+        # Scaled below the slowest speed any trial drove, no trial vouches for the floor.
+        vouched = scale == 1.0 or value >= self._flat_lo
+        if not vouched:
+            notes.append(f"{value:.3f} m/s < slowest trained {self._flat_lo:g}: unvouched")
         value = min(max(value, self._flat_lo), self._flat_hi)
         mean = min(max(mean, self._flat_lo), self._flat_hi)
         if notes:
-            return SpeedPrediction(value, mean, std, False, "; ".join(notes))
+            return SpeedPrediction(value, mean, std, False, "; ".join(notes), vouched)
         return SpeedPrediction(value, mean, std)
 
     def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:

@@ -7,7 +7,9 @@ Run: .venv/bin/python benchmarks/bench_planner.py [--models DIR] [--repeats 5]
    99th percentile of single calls are printed against the issue's 100 us target.
 2. Share: the same closed-loop run with the planner timed inside the loop; the planner's
    share is its time over the run's wall time.
-Both in one process, on the same course (case study, mu = 0.09, walls variant), for each
+3. Reset (once per run: the mu map, ramp sensing and the search for unvouched turns), on the
+   same course at mu 0.09 and at mu 0.005 (below the trained mu: every turn is checked).
+All in one process, on the same course (case study, mu = 0.09, walls variant), for each
 reaction rule (`--rule`, default both: "envelope", the default, and the paper's "table").
 """
 
@@ -62,9 +64,31 @@ def main() -> None:
     ap.add_argument("--rule", choices=("envelope", "table"), action="append", default=None)
     args = ap.parse_args()
     models = LearnedSpeedModels.load(args.models)
+    bench_reset(models, args.repeats)
     for rule in args.rule or ["envelope", "table"]:
         print(f"--- reaction rule {rule!r}")
         bench(models, args.mu, args.repeats, PlannerParams(reaction_rule=rule))
+
+
+def bench_reset(models: LearnedSpeedModels, repeats: int) -> None:
+    """Prints the median time of `AdaptivePlanner.reset` on the case study at two mu."""
+    for mu in (0.09, 0.005):
+        course = with_variant(load_course(course_path()), VARIANTS["walls"], mu)
+        paths = Simulation(course).paths
+        times = []
+        for _ in range(repeats):
+            planner = AdaptivePlanner(models)
+            t0 = time.perf_counter()
+            planner.reset(course, paths)
+            times.append(time.perf_counter() - t0)
+        refused = sum(
+            "not vouched" in e or "unvouched" in e for e in planner.decision_trace()["events"]
+        )
+        print(
+            f"reset ({course.name}, mu={mu:g}, {sum(len(q) for q in paths)} path points): "
+            f"median {statistics.median(times) * 1e3:.1f} ms over {repeats}; "
+            f"{refused} unvouched stretch(es) found"
+        )
 
 
 def bench(models: LearnedSpeedModels, mu: float, repeats: int, params: PlannerParams) -> None:

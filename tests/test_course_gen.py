@@ -15,7 +15,7 @@ from terrain_speed.course_gen import (
     random_course_data,
     verify_manifest,
 )
-from terrain_speed.scene import ZONE_THICKNESS_M, build_model
+from terrain_speed.scene import build_model
 
 
 @pytest.fixture(scope="module")
@@ -139,10 +139,8 @@ def test_the_ground_under_every_path_is_its_elevation_profile(sample):
                 )
                 if geomid[0] in vehicle:
                     continue
-                ground = top - dist  # zones are slabs ZONE_THICKNESS_M above the floor
-                assert ground == pytest.approx(
-                    float(p.elevation.at(s)), abs=ZONE_THICKNESS_M + 1e-3
-                ), (
+                ground = top - dist  # zones are flush with the floor
+                assert ground == pytest.approx(float(p.elevation.at(s)), abs=1e-3), (
                     data["name"],
                     p.name,
                     s,

@@ -63,14 +63,37 @@ def test_zone_friction_reaches_the_contact():
     """The tyre touching a zone takes the zone's mu (ground geoms have contact priority)."""
     course = load_course(EXAMPLE)
     model = build_model(course)
-    zone_geoms = [i for i in range(model.ngeom) if model.geom(i).name.startswith("zone_")]
-    assert zone_geoms
+    zone_geoms = [i for i in range(model.ngeom) if model.geom(i).name.startswith("zone")]
+    floor_slabs = [i for i in range(model.ngeom) if model.geom(i).name.startswith("floor_")]
+    assert zone_geoms and floor_slabs
     assert all(model.geom_friction[i][0] == pytest.approx(0.05) for i in zone_geoms)
+    assert all(model.geom_friction[i][0] == pytest.approx(0.5) for i in floor_slabs)
     assert model.geom_friction[model.geom("floor").id][0] == pytest.approx(0.5)
     assert all(
         model.geom_priority[i] > model.geom_priority[model.geom("front_left_tyre").id]
         for i in zone_geoms
     )
+
+
+def test_zones_are_flush_with_the_floor_around_them():
+    """No lip at a zone's border: zone and floor slabs share their top (z = 0), and the
+    floor plane lies below them."""
+    model = build_model(load_course(EXAMPLE))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    tops = []
+    for i in range(model.ngeom):
+        if model.geom(i).name.startswith(("zone", "floor_")):
+            m = model.geom_dataid[i]
+            a, n = model.mesh_vertadr[m], model.mesh_vertnum[m]
+            # Mesh vertices are stored in the mesh's own frame: place them in the world.
+            world = (
+                data.geom_xpos[i] + model.mesh_vert[a : a + n] @ data.geom_xmat[i].reshape(3, 3).T
+            )
+            tops.append(float(world[:, 2].max()))
+    assert tops and max(tops) == pytest.approx(0.0, abs=1e-6)
+    assert min(tops) == pytest.approx(0.0, abs=1e-6)
+    assert model.geom_pos[model.geom("floor").id][2] < -1e-3
 
 
 def test_walls_surround_the_corridor_union():

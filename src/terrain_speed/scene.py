@@ -22,7 +22,12 @@ from terrain_speed.vehicle import VehicleParams, add_vehicle
 
 GROUND_PRIORITY = 1
 BASE_DEPTH_M = 0.05  # raised ground and ramps extend this far below the floor
-ZONE_THICKNESS_M = 0.002  # zones are 2 mm slabs on the floor (a wheel of 98 mm rolls over)
+# With friction zones the ground is slabs this deep whose tops are flush at z = 0: the zones
+# and, around them, the floor (the plane then lies below). Zones laid on a plane as 2 mm slabs
+# made every zone border a 2 mm lip, and a vehicle on mu < ~0.2 cannot push its front tyres
+# over a lip whose corner contact leans back arccos(1 - h / r) = 11.6 deg (it needs mu >=
+# tan 11.6 deg = 0.2): random courses stalled at zone borders (docs/physics.md).
+GROUND_SLAB_DEPTH_M = 0.01
 # Walls are thin: any touch ends a run (a wall contact is a failure), so they need not hold
 # the vehicle, and a box stands on the wall side of its segment, so inside a sharp wall corner
 # (the tip between a hairpin's legs, ~27 deg) a thicker box reaches through to the free space
@@ -94,26 +99,51 @@ def _add_convex_ground(
     )
 
 
-def _add_zones(spec: mujoco.MjSpec, course: Course, physics: PhysicsParams) -> None:
+def _add_slabs(
+    spec: mujoco.MjSpec, name: str, region: shapely.Geometry, mu: float, physics: PhysicsParams
+) -> int:
+    """Adds `region` as triangular ground slabs with their tops at z = 0; returns how many."""
+    k = 0
+    for tri in shapely.get_parts(shapely.constrained_delaunay_triangles(region)):
+        coords = np.asarray(tri.exterior.coords)[:3]
+        if abs(Polygon(coords).area) < 1e-9:
+            continue
+        verts = [[x, y, z] for z in (-GROUND_SLAB_DEPTH_M, 0.0) for x, y in coords]
+        _add_convex_ground(spec, f"{name}_{k}", verts, mu, physics)
+        k += 1
+    return k
+
+
+def _add_floor(
+    spec: mujoco.MjSpec, course: Course, physics: PhysicsParams, centre: np.ndarray, half: float
+) -> None:
+    """Adds the floor and the friction zones, flush with each other at z = 0."""
+    mu = course.spec.friction
+    zones = course.spec.zones
+    # The plane: the floor itself on a course without zones, else only below the slabs.
+    _add_ground_geom(
+        spec.worldbody,
+        physics,
+        mu,
+        _mu_rgba(mu),
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[half, half, 0.1],
+        pos=[float(centre[0]), float(centre[1]), -GROUND_SLAB_DEPTH_M if zones else 0.0],
+    )
+    if not zones:
+        return
     covered = shapely.Polygon()
     # Later zones lie on top: paint from the last, each one only where no later zone is.
-    pieces = []
-    for zone in reversed(course.spec.zones):
-        poly = Polygon(zone.polygon)
+    for idx in reversed(range(len(zones))):
+        poly = Polygon(zones[idx].polygon)
         visible = poly.difference(covered)
         covered = covered.union(poly)
-        pieces.append((zone.friction, visible))
-    k = 0
-    for mu, region in pieces:
-        if region.is_empty:
-            continue
-        for tri in shapely.get_parts(shapely.constrained_delaunay_triangles(region)):
-            coords = np.asarray(tri.exterior.coords)[:3]
-            if abs(Polygon(coords).area) < 1e-9:
-                continue
-            verts = [[x, y, z] for z in (-ZONE_THICKNESS_M, ZONE_THICKNESS_M) for x, y in coords]
-            _add_convex_ground(spec, f"zone_{k}", verts, mu, physics)
-            k += 1
+        if not visible.is_empty:
+            _add_slabs(spec, f"zone{idx}", visible, zones[idx].friction, physics)
+    x, y = float(centre[0]), float(centre[1])
+    square = shapely.box(x - half, y - half, x + half, y + half)
+    _add_slabs(spec, "floor", square.difference(covered), mu, physics)
 
 
 def _add_raised_ground(spec: mujoco.MjSpec, course: Course, physics: PhysicsParams) -> None:
@@ -213,18 +243,7 @@ def build_spec(
     bounds = np.asarray(course.corridor().bounds)
     cx, cy = 0.5 * (bounds[0] + bounds[2]), 0.5 * (bounds[1] + bounds[3])
     half = 0.5 * max(bounds[2] - bounds[0], bounds[3] - bounds[1]) + 10.0
-    mu = course.spec.friction
-    _add_ground_geom(
-        spec.worldbody,
-        physics,
-        mu,
-        _mu_rgba(mu),
-        name="floor",
-        type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[half, half, 0.1],
-        pos=[cx, cy, 0.0],
-    )
-    _add_zones(spec, course, physics)
+    _add_floor(spec, course, physics, np.array([cx, cy]), half)
     _add_raised_ground(spec, course, physics)
     if course.spec.walls:
         _add_walls(spec, course, physics)

@@ -340,6 +340,19 @@ def test_an_unvouched_turn_is_replanned_around():
     assert any("replanned main -> wide (turn at s=" in e and "not vouched" in e for e in events)
 
 
+@pytest.mark.parametrize(("reference", "turn_deg"), [("yaw", 45.0), ("yaw_and_path", 90.0)])
+def test_a_yaw_swung_into_the_next_turn_does_not_hide_it(reference: str, turn_deg: float):
+    # A 90 degree corner 3 m ahead on mu 0.05; the vehicle's yaw points half-way into it.
+    # Against the yaw alone both legs look 45 degrees off (and the nearer one binds);
+    # against the path too, the corner is 90 degrees and it binds.
+    course = _course([{"name": "p", "waypoints": [[0, 0], [3, 0], [3, 10]]}], mu=0.05)
+    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(turn_reference=reference))
+    path = _reset(planner, course)[0]
+    planner(_obs(0.0, 0.0, math.radians(45.0), path))
+    trace = planner.decision_trace()
+    assert math.degrees(trace["theta_rad"][-1]) == pytest.approx(turn_deg, abs=2.0)
+
+
 # --- closed loop in MuJoCo -----------------------------------------------------------------
 def test_an_empty_climb_band_is_not_traversable_and_halts():
     climb = {"at_m": 15.0, "length_m": 1.0, "angle_rad": 0.6}

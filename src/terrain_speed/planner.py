@@ -177,12 +177,21 @@ class PlannerParams:
     # friction left for steering) cost 2-6 % of median time on random courses. Braking is
     # not limited (the envelope brakes at the measured rate). inf: no limit.
     traction_accel_share: float = 1.0
+    # The envelope's turn angles (eq. 3 per point) against the vehicle's yaw ("yaw", as the
+    # paper's eq. 3) or, beyond the paper, the larger of that and the turn against the path's
+    # own heading at the vehicle ("yaw_and_path", default): a yaw swinging after a corner on
+    # ice can point into the next turn for a moment, and eq. 3 then sees a small turn and
+    # allows speed. After an 85 deg corner on mu 0.05 a vehicle so sped up to 1.6 m/s, met
+    # the next 23 deg corner at 1.14 m/s where it allowed 0.87, and touched the wall (random
+    # course seed 1 no. 84). The table rule keeps the paper's eq. 3 (the reproduction).
+    turn_reference: str = "yaw_and_path"
     pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
 
     def __post_init__(self) -> None:
         for name, allowed in (
             ("reaction_rule", ("envelope", "table")),
             ("alignment_reference", ("pursuit", "path")),
+            ("turn_reference", ("yaw", "yaw_and_path")),
         ):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}: {getattr(self, name)!r} is not one of {allowed}")
@@ -565,6 +574,10 @@ class AdaptivePlanner:
             theta_pts = np.abs(
                 np.remainder(path.heading_rad[i:j] - obs.yaw_rad + math.pi, 2.0 * math.pi) - math.pi
             )
+            if p.turn_reference == "yaw_and_path":
+                theta_pts = np.maximum(
+                    theta_pts, np.abs(wrap_angle(path.heading_rad[i:j] - path.heading_rad[i]))
+                )
             cached = self._turn_curve(mu)
             if cached is None:
                 return self._fallback(obs, "flat prediction not finite on the turn-speed grid")

@@ -398,7 +398,7 @@ class UnvouchedStretch:
     s_start_m: float
     s_end_m: float
     label: str  # "turn at s=12.3 m"
-    detail: str  # the turn, look-ahead and mu
+    detail: str  # the turn, the window it was measured over, and mu
     note: str  # the prediction's note: which input lay outside the data, and how
 
 

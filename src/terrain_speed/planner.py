@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -387,7 +387,14 @@ def climb_energy_speed_mps(angle_rad: float, mu: float, length_m: float, factor:
     return math.sqrt(factor * 2.0 * deficit * length_m) if deficit > 0.0 else 0.0
 
 
-TurnCurve = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+class TurnCurve(NamedTuple):
+    """The flat network's turn-speed curve at one (mu, delta), on a grid of turn angles."""
+
+    grid_rad: np.ndarray
+    speed_mps: np.ndarray  # adjusted (mean - k sigma), non-increasing in the angle
+    mean_mps: np.ndarray
+    std_mps: np.ndarray
+    vouched: np.ndarray  # bool: some trial vouches for the speed (none sharper once not)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -834,7 +841,7 @@ class AdaptivePlanner:
             cached = self._turn_curve(mu)
             if cached is None:
                 continue
-            grid, vouched = cached[0], cached[4]
+            grid, vouched = cached.grid_rad, cached.vouched
             if vouched[min(len(grid) - 1, int(np.searchsorted(grid, theta)))]:
                 continue
             s_j = float(path.s_m[j])
@@ -857,8 +864,8 @@ class AdaptivePlanner:
         return stretches
 
     def _turn_curve(self, mu: float) -> TurnCurve | None:
-        """Returns (theta grid, adjusted speed, mean, sigma, vouched) of the flat network at
-        (mu, delta), evaluated once per mu and cached; the speed is made non-increasing in
+        """Returns the flat network's `TurnCurve` at (mu, delta), evaluated once per mu and
+        cached; the speed is made non-increasing in
         theta (a sharper turn never allows more) and is clipped to [0, top speed]; a turn is
         vouched for if most of its repeats were, and none sharper than an unvouched one is."""
         curve = self._curves.get(mu)
@@ -875,7 +882,7 @@ class AdaptivePlanner:
                 return None  # a broken model: the caller falls back (not cached: asked again)
             value = np.minimum.accumulate(np.clip(value, 0.0, self.params.top_speed_mps))
             vouched = np.array([np.mean([q.vouched for q in row]) >= 0.5 for row in preds])
-            curve = (
+            curve = TurnCurve(
                 grid,
                 value,
                 np.array([np.mean([q.mean_mps for q in row]) for row in preds]),
@@ -1030,7 +1037,7 @@ class AdaptivePlanner:
             cached = self._turn_curve(mu) if _finite(mu, decel) and decel > 0.0 else None
             if cached is None:
                 return f"turn speeds around the {what} not finite"
-            grid, curve = cached[0], cached[1]
+            grid, curve = cached.grid_rad, cached.speed_mps
             j = int(horizon / path.spacing_m)
             idx = (
                 np.arange(i, min(n, i + 1 + j))

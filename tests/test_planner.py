@@ -661,6 +661,27 @@ def test_standing_still_under_a_command_caps_the_yaw_rate_for_a_while():
     assert not any("unpin" in e for e in planner.decision_trace()["events"])
 
 
+@pytest.mark.parametrize("split", [True, False])
+def test_grinding_on_split_mu_counts_as_standing_still(split: bool):
+    """Creeping at 0.08 m/s (over the 0.05 m/s of standing still, under half the command)
+    without turning: on split mu that is grinding and is unpinned; on uniform mu it is not
+    (a creeping vehicle lags its command on ice too)."""
+    zone = {"friction": 0.05, "polygon": [[-3, 0], [3, 0], [3, 2], [-3, 2]]}
+    spec = {
+        "name": "t",
+        "friction": 1.0,
+        "deviation_m": 3.0,
+        "zones": [zone] if split else [],
+        "paths": [{"name": "p", "waypoints": [[0, 0], [0.5, 0], [0.5, 20]]}],
+    }
+    planner = AdaptivePlanner(AnalyticModels())
+    path = _reset(planner, build_course(parse_course(spec)))[0]
+    for tick in range(150):  # facing away from the path: a hard turn asked, none made
+        planner(_obs(0.0, 0.0, math.pi, path, t=0.02 * tick, v=0.08))
+    unpinned = any("unpin" in e for e in planner.decision_trace()["events"])
+    assert unpinned == split
+
+
 def test_params_with_applies_overrides_by_type_and_names_bad_ones():
     from terrain_speed.planner import params_with
 

@@ -165,6 +165,13 @@ class PlannerParams:
     unpin_after_s: float = 1.0
     unpin_for_s: float = 1.0
     unpin_inner_share: float = 0.5
+    # ... and so is one grinding on split mu: moving at under this share of the command and
+    # turning at under half the commanded yaw rate, with 2x the friction under one track
+    # as under the other (seed 3 course 91: inner tyres on mu 0.13 held the vehicle while
+    # the outer ones spun on 0.026; it ground outward at 0.07 m/s for 20 s and left its
+    # corridor). Without the split-mu condition the same test misfired in hairpins on
+    # uniform ice, where a creeping vehicle lags its command too (seed 1 course 55 stalled).
+    unpin_speed_share: float = 0.5
     # Beyond the paper: brake so that the vehicle could stop at the goal (as a navigation
     # stack does), arriving within the goal radius at sqrt(2 a r) at most. On ice a vehicle
     # that slides past the goal turns back across its own corridor.
@@ -455,6 +462,8 @@ class AdaptivePlanner:
         self._held_ticks = 0
         self._still_ticks = 0
         self._unpin_ticks = 0
+        self._last_yaw = math.nan
+        self._last_w = 0.0
         self._previous_mps = 0.0
         self._target_mps = 0.0  # the speed the rules allow, before the traction limit
         # Per ramp (path, index): the command when the vehicle reached its start (no speed-up
@@ -672,6 +681,7 @@ class AdaptivePlanner:
             v, bound, bound_value = limit, BOUND_TRACTION, limit
             why += f"; speeding up at {p.traction_accel_share:g} mu g (mu={mu_tyres:g})"
         w, unpin = self._unpin(obs, v, self._steer(path, i, obs))
+        self._last_w = w
         if unpin:
             why += f"; {unpin}"
         self._previous_mps = v
@@ -703,9 +713,21 @@ class AdaptivePlanner:
         seed 2 stalled so within 1.1 m of their goal). After `unpin_after_s` standing still
         under a command of at least the creep speed, |omega| is capped for `unpin_for_s` so
         that the inner wheels turn at `unpin_inner_share` of v and push the vehicle on.
+        Grinding on split mu (`unpin_speed_share`) counts as standing still.
         """
         p = self.params
-        if self._previous_mps >= p.alignment_creep_mps and abs(obs.speed_mps) < 0.05:
+        yaw_rate = (
+            abs(wrap_angle(obs.yaw_rad - self._last_yaw)) / p.control_dt_s
+            if math.isfinite(self._last_yaw)
+            else math.inf
+        )
+        self._last_yaw = obs.yaw_rad
+        grinding = (
+            abs(obs.speed_mps) < p.unpin_speed_share * self._previous_mps
+            and yaw_rate < 0.5 * abs(self._last_w)
+            and self._split_mu(obs)
+        )
+        if self._previous_mps >= p.alignment_creep_mps and (abs(obs.speed_mps) < 0.05 or grinding):
             self._still_ticks += 1
         else:
             self._still_ticks = 0
@@ -720,6 +742,17 @@ class AdaptivePlanner:
         if abs(w) <= cap:
             return w, ""
         return math.copysign(cap, w), f"standing still: yaw rate capped at {cap:.2f} rad/s"
+
+    def _split_mu(self, obs: Observation) -> bool:
+        """Returns whether the friction under the two tracks differs by 2x or more."""
+        if self._course is None:
+            return False
+        half = 0.5 * VEHICLE_TRACK_M
+        nx, ny = -math.sin(obs.yaw_rad) * half, math.cos(obs.yaw_rad) * half
+        mu = self._course.friction_at(
+            np.array([obs.x_m + nx, obs.x_m - nx]), np.array([obs.y_m + ny, obs.y_m - ny])
+        )
+        return bool(np.max(mu) >= 2.0 * np.min(mu))
 
     def _near_ramp(self, k: int, s_m: float, drift_m: float) -> bool:
         """Returns whether the vehicle may be on a ramp of path k, or within the reach before

@@ -559,7 +559,7 @@ def _first_judgement(models, course):  # type: ignore[no-untyped-def]
     return planner, planner.decision_trace()["ramp_judgements"]["p/0"]
 
 
-def _descent_course(mu, down, waypoints, start_m):  # type: ignore[no-untyped-def]
+def _descent_course(mu, down, waypoints, start_m, zones=()):  # type: ignore[no-untyped-def]
     return build_course(
         parse_course(
             {
@@ -569,6 +569,7 @@ def _descent_course(mu, down, waypoints, start_m):  # type: ignore[no-untyped-de
                 "walls": False,
                 "start_elevation_m": start_m,
                 "paths": [{"name": "p", "waypoints": waypoints, "ramps": [down]}],
+                "zones": list(zones),
             }
         )
     )
@@ -589,20 +590,77 @@ def test_a_climb_whose_minimum_cannot_be_reached_in_the_room_left_is_refused():
 
 
 @pytest.mark.parametrize(
-    ("mu", "angle", "length", "refused"),
+    ("mu", "ramp_mu", "angle", "length", "refused"),
     [
-        (1.0, -0.6, 3.0, False),  # friction holds the vehicle: it leaves at the downhill bound
-        (0.2, -0.7, 1.5, True),  # slides: sqrt(0.5^2 + 2 g 1.5 (0.64 - 0.15)) = 3.9 m/s > 2
-        (0.5, -0.6, 0.5, False),  # slides a little: 1.6 m/s, and nothing but straight after
+        (1.0, None, -0.6, 3.0, ""),  # friction holds the vehicle: it leaves at the downhill bound
+        # Slides: sqrt(0.5^2 + 2 g 1.5 (0.64 - 0.15)) = 3.8 m/s > 2, onto the ramp's own mu
+        # and straight ground, as the ramp trials ran out: what they vouch for.
+        (0.2, None, -0.7, 1.5, ""),
+        # The same slide from a mu 0.2 patch onto mu 0.78: more grip than any trial's run-out.
+        (0.78, 0.2, -0.7, 1.5, "more grip than the ramp's 0.2"),
+        (0.5, None, -0.6, 0.5, ""),  # slides a little: 1.6 m/s, and nothing but straight after
     ],
 )
-def test_a_descent_left_faster_than_the_top_speed_is_refused(mu, angle, length, refused):
+def test_a_descent_left_faster_than_the_top_speed_needs_the_trials_run_out(
+    mu, ramp_mu, angle, length, refused
+):
     down = {"at_m": 10.0, "length_m": length, "angle_rad": angle}
-    course = _descent_course(mu, down, [[0, 0], [30, 0]], 3.0)
+    zones = []
+    if ramp_mu is not None:  # covers the ramp up to 5 cm before its end
+        x1 = 10.0 + length * math.cos(angle) - 0.05
+        zones = [{"friction": ramp_mu, "polygon": [[9.0, -3], [x1, -3], [x1, 3], [9.0, 3]]}]
+    course = _descent_course(mu, down, [[0, 0], [30, 0]], 3.0, zones)
     _, judged = _first_judgement(AnalyticModels(), course)
     assert judged["traversable"] is (not refused), judged["reason"]
     if refused:
-        assert "slides off the descent at" in judged["reason"]
+        assert "slides off the descent at 3.8" in judged["reason"]
+        assert refused in judged["reason"]
+
+
+def test_a_descent_left_faster_than_the_top_speed_needs_room_before_the_next_ramp():
+    # Left at 3.8 m/s on mu 0.2 (see above), braking back to 2 m/s takes > 2 m: a climb 1 m
+    # after the descent is met faster than any flat trial drove; 20 m after, it is not.
+    down = {"at_m": 10.0, "length_m": 1.5, "angle_rad": -0.7}
+    end = 10.0 + 1.5 * math.cos(0.7)
+    for gap_m, refused in ((1.0, True), (20.0, False)):
+        climb = {"at_m": end + gap_m, "length_m": 0.5, "angle_rad": 0.05}
+        course = build_course(
+            parse_course(
+                {
+                    "name": "two ramps",
+                    "friction": 0.2,
+                    "deviation_m": 1.0,
+                    "walls": False,
+                    "start_elevation_m": 3.0,
+                    "paths": [
+                        {"name": "p", "waypoints": [[0, 0], [50, 0]], "ramps": [down, climb]}
+                    ],
+                }
+            )
+        )
+        _, judged = _first_judgement(AnalyticModels(), course)
+        assert judged["traversable"] is (not refused), judged["reason"]
+        if refused:
+            assert "of braking before ramp 1" in judged["reason"]
+
+
+def test_a_vehicle_short_of_a_climbs_minimum_near_it_is_not_let_onto_it():
+    """Within the entry window but not within the envelope margin of a climb that needs
+    1.8 m/s (mu 0.5: a = 3.4 m/s^2), a vehicle at 0.3 m/s 1 m before it reaches 2.6 m/s: on
+    it goes; at 0.3 m/s on mu 0.1 (a = 0.69 m/s^2) it reaches 1.2: after 5 ticks, halted.
+    Within the margin the speed lags the command, and nothing is decided there."""
+    params = PlannerParams()
+    climb = {"at_m": 10.0, "length_m": 1.0, "angle_rad": 0.05}
+    for mu, x, halts in ((0.5, 9.0, False), (0.1, 9.0, True), (0.1, 9.7, False)):
+        course = _course([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb]}], mu)
+        planner = AdaptivePlanner(FastClimbModels(), params)
+        (path,) = _reset(planner, course)
+        _command_at(planner, path, 0.0, 0.0, 0.0)  # judged from the start: reachable
+        for _ in range(params.climb_short_ticks):
+            _command_at(planner, path, x, 0.0, 0.3)
+        assert (planner.halted is not None) is halts, planner.halted
+        if halts:
+            assert "not reachable (climb needs 1.80 m/s but at 0.30 m/s" in str(planner.halted)
 
 
 class SlowDescentModels(AnalyticModels):

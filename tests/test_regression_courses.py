@@ -1,4 +1,4 @@
-"""Random courses on which the adaptive planner once failed (seeds 1 to 5 of `courses
+"""Random courses on which the adaptive planner once failed (seeds 1 to 6 of `courses
 random`), run with real MuJoCo: the safety verdicts hold on every one, and a course some
 constant speed finishes is finished. Courses it does not finish are strict xfails of the
 second test naming why (tests/data/*/manifest.json); they stay in the first, so a safe halt

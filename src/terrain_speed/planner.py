@@ -70,6 +70,7 @@ BOUND_HALT = "halt"  # stopping for good (no traversable path, or a lasting faul
 BOUND_FALLBACK = "fallback"  # stopping this tick: an input or a prediction was not finite
 BOUND_TRACTION = "traction"  # a faster speed approached at the traction-limited rate
 GRAVITY_MPS2 = 9.81
+_MU_TOL = 1e-6  # frictions that agree to this share are one surface
 BOUND_RAMP_ENTRY = "ramp_entry"  # crawling onto a ramp the vehicle is not lined up with
 BOUND_STALE = "stale_pose"  # slowed (or stopped) because the pose is old (odometry dropout)
 # The vehicle's effective wheel separation (section III-A), for the inner wheels' speed.
@@ -103,6 +104,11 @@ class PlannerParams:
     # The ramp bound holds until the whole vehicle is off the ramp: half the wheelbase plus a
     # wheel radius (0.131 + 0.098 m) past the ramp's end.
     ramp_exit_margin_m: float = 0.23
+    # A descent friction cannot brake on (tan a > mu) is left faster than it was entered. The
+    # ramp trials ran out 1.5 m (trials.RampTrial.run_out_m) straight on the ramp's own mu,
+    # so their verdicts (traversability, downhill maximum) vouch for a slide off the ramp
+    # onto no more grip than that over that distance, at any exit speed.
+    descent_runout_m: float = 1.5
     # With walls at delta the body, not its centre, must stay inside: the flat speed is asked
     # for delta minus the farthest reach of the body from its centre in the x-y plane, a
     # tyre's outer corner: hypot(0.131 + 0.098, 0.1878 + 0.02) = 0.31 m.
@@ -159,6 +165,16 @@ class PlannerParams:
     ramp_entry_window_m: float = 2.0
     ramp_entry_eps_rad: float = 0.1
     ramp_entry_crawl_mps: float = 0.3
+    # Within that window, a vehicle that cannot reach a climb's lower bound by its start
+    # (accelerating at a_brake, or at `traction_accel_share` mu g if less, from its measured
+    # speed) for this many ticks in a row is not let onto it: replan, else halt. The check
+    # at first sight assumes a turn's speed is kept out of the turn; a 91 degree corner on
+    # mu 0.12 1.9 m before a climb that needed 1.41 m/s left the vehicle at 0.67 m/s, and it
+    # stalled on the ramp and slid out of its corridor (random course seed 6 no. 82). The
+    # check ends `envelope_margin_m` before the ramp, the envelope's allowance for the
+    # speed's lag behind the command: run to the ramp's foot, it halted 5 of 1 100 random
+    # courses that the vehicle finished entering 64-96 % of the bound.
+    climb_short_ticks: int = 5
     # A vehicle standing still under a command >= the creep speed this long is pinned (one
     # side on grip braking a turn, the other spinning on ice): for `unpin_for_s` the yaw rate
     # is capped so that the inner wheels turn at `unpin_inner_share` of the commanded speed.
@@ -470,6 +486,7 @@ class AdaptivePlanner:
         # on a ramp), and whether it came in off-heading (then it crawls over the whole ramp).
         self._ramp_entry_mps: dict[tuple[int, int], float] = {}
         self._ramp_crawl: set[tuple[int, int]] = set()
+        self._climb_short: dict[tuple[int, int], int] = {}  # ticks short of a climb's minimum
         self._fault_ticks = 0
         self._index_shift = -1  # set on a path switch: the loop's index refers to the old path
         self._trace: list[tuple[Any, ...]] = []
@@ -527,6 +544,14 @@ class AdaptivePlanner:
             )
             entry_bound = None
             key = (path_k, ramp.index)
+            short = self._short_of_climb(path_k, i, ramp, lo, obs.speed_mps)
+            if short:
+                return self._replan_or_halt(
+                    obs,
+                    f"ramp {ramp.index}",
+                    f"({ramp.length_m:g} m at {ramp.angle_rad:+.2f} rad, mu={ramp.mu:g})",
+                    f"not reachable ({short})",
+                )
             crawl = max(lo, p.ramp_entry_crawl_mps)
             if 0.0 < ramp.s_start_m - s <= p.ramp_entry_window_m:
                 off = abs(wrap_angle(obs.yaw_rad - ramp.heading_rad))
@@ -693,6 +718,36 @@ class AdaptivePlanner:
         """Returns the lowest mu of path k within the vehicle's half length of point i."""
         r = self._footprint_points
         return float(self._mu[k][max(0, i - r) : i + r + 1].min())
+
+    def _short_of_climb(
+        self, k: int, i: int, ramp: RampAhead, lo_mps: float, speed_mps: float
+    ) -> str:
+        """Returns why the vehicle, now `envelope_margin_m` to `ramp_entry_window_m` before a
+        climb, has been unable to reach its lower bound by the ramp's start for
+        `climb_short_ticks` ticks, or "" (beyond the paper; `PlannerParams.climb_short_ticks`)."""
+        p = self.params
+        key = (k, ramp.index)
+        ahead = ramp.s_start_m - float(self._paths[k].s_m[i])
+        if not (
+            lo_mps > 0.0
+            and p.envelope_margin_m < ahead <= p.ramp_entry_window_m
+            and _finite(speed_mps)
+        ):
+            self._climb_short.pop(key, None)
+            return ""
+        mu, decel, _ = self._mu_and_horizon(k, i, float(self._mu[k][i]))
+        accel = min(decel, p.traction_accel_share * mu * GRAVITY_MPS2)
+        reach = math.sqrt(max(speed_mps, 0.0) ** 2 + 2.0 * max(accel, 0.0) * ahead)
+        if reach >= lo_mps or not math.isfinite(reach):
+            self._climb_short.pop(key, None)
+            return ""
+        self._climb_short[key] = self._climb_short.get(key, 0) + 1
+        if self._climb_short[key] < p.climb_short_ticks:
+            return ""
+        return (
+            f"climb needs {lo_mps:.2f} m/s but at {max(speed_mps, 0.0):.2f} m/s "
+            f"{ahead:.1f} m before it the vehicle reaches only {reach:.2f} m/s"
+        )
 
     def _traction_limit_mps(self, mu_tyres: float, speed_mps: float) -> float:
         """Returns the fastest command this tick may give: the current speed (the last
@@ -1018,23 +1073,43 @@ class AdaptivePlanner:
         """Returns why a descent steeper than friction can hold cannot be left safely, or ""
         (beyond the paper).
 
-        With tan a > mu the vehicle cannot brake on the slope: it leaves it at least at
-        sqrt(v^2 + 2 g L (sin a - mu cos a)), entering at the downhill maximum v. Faster than
-        the top speed is faster than any trial (a 1.5 m descent at -0.70 rad on mu 0.2 left at
-        3.8 m/s onto mu 0.78 and flipped; a 3.9 m one at -0.23 rad on mu 0.05 left at 3.7 m/s
-        2.4 m before a 120 degree turn and hit the wall); slower, the turns after it must
-        allow that speed (as for a climb's minimum, `_climb_conflict`).
+        With tan a > mu the vehicle cannot brake on the slope: it leaves it at up to
+        sqrt(v^2 + 2 g L (sin a - mu cos a)), entering at the downhill maximum v. The ramp
+        trials vouch for that exit onto their run-out: `descent_runout_m` straight on the
+        ramp's mu. Past it, the turns after the ramp must allow the exit speed (as for a
+        climb's minimum, `_climb_conflict`), and above the top speed, which no flat trial
+        drove, no other ramp may start before the vehicle has braked back to the top speed.
+        A 1.5 m descent at -0.70 rad on mu 0.2 left at 3.8 m/s onto mu 0.78 and flipped; a
+        3.9 m one at -0.23 rad on mu 0.05 left at 3.7 m/s 2.4 m before a 120 degree turn
+        and hit the wall.
         """
         a = abs(ramp.angle_rad)
         excess = math.sin(a) - ramp.mu * math.cos(a)
         if excess <= 0.0 or not math.isfinite(hi_mps):
             return ""
+        p = self.params
         exit_mps = math.sqrt(max(hi_mps, 0.0) ** 2 + 2.0 * GRAVITY_MPS2 * ramp.length_m * excess)
-        if exit_mps > self.params.top_speed_mps:
-            return (
-                f"slides off the descent at {exit_mps:.2f} m/s (tan a > mu), faster than the "
-                f"top speed {self.params.top_speed_mps:g} m/s"
-            )
+        if exit_mps > p.top_speed_mps:
+            path = self._paths[k]
+            i0, i1 = np.searchsorted(path.s_m, [ramp.s_end_m, ramp.s_end_m + p.descent_runout_m])
+            mu_out = float(self._mu[k][i0 : max(i1, i0 + 1)].max())
+            if mu_out > ramp.mu * (1.0 + _MU_TOL):
+                return (
+                    f"slides off the descent at {exit_mps:.2f} m/s (tan a > mu) onto mu "
+                    f"{mu_out:g}, more grip than the ramp's {ramp.mu:g} that trials ran out on"
+                )
+            i = min(len(path) - 1, int(i0))
+            mu, decel, _ = self._mu_and_horizon(k, i, float(self._mu[k][i]))
+            if not (_finite(mu, decel) and decel > 0.0):
+                return "braking after the descent not finite"
+            settle_m = (exit_mps**2 - p.top_speed_mps**2) / (2.0 * decel) + p.envelope_reach_m
+            for other in self._ramps[k]:
+                if ramp.s_end_m < other.s_start_m < ramp.s_end_m + settle_m:
+                    return (
+                        f"slides off the descent at {exit_mps:.2f} m/s (tan a > mu), faster "
+                        f"than the top speed {p.top_speed_mps:g} m/s, {settle_m:.1f} m of "
+                        f"braking before ramp {other.index}"
+                    )
         return self._climb_conflict(k, ramp, exit_mps, sides=("after",), what="descent exit")
 
     def _climb_conflict(
@@ -1071,6 +1146,8 @@ class AdaptivePlanner:
             if cached is None:
                 return f"turn speeds around the {what} not finite"
             grid, curve = cached.grid_rad, cached.speed_mps
+            # Above the top speed (a descent's exit) braking back to a turn takes longer.
+            horizon = max(horizon, lo_mps**2 / (2.0 * decel) + p.envelope_reach_m)
             j = int(horizon / path.spacing_m)
             idx = (
                 np.arange(i, min(n, i + 1 + j))
@@ -1082,9 +1159,14 @@ class AdaptivePlanner:
             )
             # Only turns count: on the straight itself the climb's minimum overrides the flat
             # speed (the speed decision block), as it does while driving.
-            theta = np.where(theta < p.alignment_eps_rad, 0.0, theta)
+            # (Straights allow the top speed, and a speed above it only after a descent,
+            # which the caller checked: they never bind.)
+            turning = theta >= p.alignment_eps_rad
+            if not turning.any():
+                continue
+            theta = theta[turning]
             curve = np.where(grid < p.alignment_eps_rad, p.top_speed_mps, curve)
-            room = np.abs(path.s_m[idx] - path.s_m[i])
+            room = np.abs(path.s_m[idx[turning]] - path.s_m[i])
             allowed, kb = braking_envelope(theta, room, grid, curve, decel, p.envelope_reach_m)
             if allowed < lo_mps:
                 return (

@@ -95,6 +95,24 @@ def test_ramp_labels_per_length_angle_mu():
     assert not never["traversable"] and math.isnan(never["max_safe_speed_mps"])
 
 
+def test_a_descent_band_starts_at_the_slowest_speed():
+    """A descent safe slow and fast but not in between is labelled by its slow run (the
+    planner takes any speed under a descent's bound); one whose slowest speed fails is not
+    traversable. A climb keeps its longest run."""
+    s, f = True, False
+    cells = {(0.5, -0.7): [s, s, f, s, s, s], (1.0, -0.7): [f, s, s, s, s, s]}
+    cells |= {(0.5, 0.7): [s, s, f, s, s, s]}
+    by = {
+        (r["length_m"], r["angle_rad"]): r
+        for r in ramp_labels(_ramp_rows(cells), robust=False).to_pylist()
+    }
+    slow = by[(0.5, -0.7)]
+    assert (slow["min_safe_speed_mps"], slow["max_safe_speed_mps"]) == (0.1, 0.2)
+    assert not by[(1.0, -0.7)]["traversable"]
+    climb = by[(0.5, 0.7)]
+    assert (climb["min_safe_speed_mps"], climb["max_safe_speed_mps"]) == (0.4, 0.6)
+
+
 def test_lookahead_rule_on_known_distances():
     # d = 0.2 / mu: log-log linear, so interpolation is exact between measured mus.
     mus = [1.0, 0.5, 0.1, 0.05, 0.01, 0.003]

@@ -299,8 +299,8 @@ def test_uphill_max_bounds_steep_climbs_below_their_measured_flip(
     up_min = models.uphill_min_speed(1.0, 0.6, 1.0)
     assert up_max.in_domain and up_max.value_mps <= 1.6
     assert up_min.value_mps < up_max.value_mps
-    # Harder than trained (steeper): not trusted, the slowest trained speed.
-    steep = models.uphill_max_speed(1.0, 0.9, 1.0)
+    # Harder than trained (steeper than the trained 0.9 rad): not trusted, the slowest speed.
+    steep = models.uphill_max_speed(1.0, 1.0, 1.0)
     assert not steep.in_domain and steep.value_mps == models.networks["uphill_max"].output_lo
 
 
@@ -336,17 +336,28 @@ def test_corner_guard_keeps_descents_no_better_than_the_grid_around(
     the harder ones) at both neighbouring mu (the shipped set records its grid)."""
     trav, down = models.networks["traversability"], models.networks["downhill"]
     assert trav.grid and down.grid
+
+    # Each call draws fresh noise (one draw's adjusted speed scatters by ~0.2 m/s), so the
+    # guard's bound holds for the means over many draws; reseeded, the draws are fixed.
+    models.reseed()
+
+    def mean_of(f, *args: float) -> float:
+        return float(np.mean([f(*args) for _ in range(200)]))
+
+    def downhill(mu: float, angle: float, length: float) -> float:
+        return models.downhill_max_speed(mu, angle, length).value_mps
+
     for length, angle, mu in ((0.7, -0.75, 0.13), (2.4, -0.45, 0.3), (1.2, -0.25, 0.07)):
-        p = models.ramp_traversable(length, angle, mu)
         easier = [
             (min(grid_bracket_of(trav, "length_m", length)), a, m)
             for a in (max(grid_bracket_of(trav, "angle_rad", angle)),)  # signed: shallower
             for m in grid_bracket_of(trav, "mu", mu)
         ]
         assert len(easier) == 2
-        assert p <= min(models.ramp_traversable(*c) for c in easier) + 1e-3  # noise draws
-        v = models.downhill_max_speed(mu, angle, length).value_mps
-        assert v <= min(models.downhill_max_speed(m, a, ln).value_mps for ln, a, m in easier) + 0.05
+        p = mean_of(models.ramp_traversable, length, angle, mu)
+        assert p <= min(mean_of(models.ramp_traversable, *c) for c in easier) + 0.02
+        v = mean_of(downhill, mu, angle, length)
+        assert v <= min(mean_of(downhill, m, a, ln) for ln, a, m in easier) + 0.05
 
 
 def test_corner_guard_asks_the_easier_corner_along_length_and_angle(

@@ -68,7 +68,7 @@ def test_seed_grids_widen_the_papers():
     for field in ("turn_deg", "speed_mps", "delta_m"):
         assert getattr(flat, field) == getattr(paper_flat, field)
     ramp = load_grid("ramp", preset="seed")
-    assert len(ramp.trials()) == 10800
+    assert len(ramp.trials()) == 14400
     gen = CourseGenParams()
     assert min(ramp.length_m) <= gen.ramp_length_m[0] and max(ramp.length_m) >= gen.ramp_length_m[1]
     angles = sorted(abs(a) for a in ramp.angle_rad)

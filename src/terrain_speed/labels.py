@@ -145,6 +145,13 @@ def ramp_labels(rows: Sequence[dict[str, Any]], robust: bool = True) -> pa.Table
     and angle, flips above one), and the same rule there refused climbs sitting on a grid
     point whose steeper neighbour is past the traversable edge (random courses: 4 of 5
     climbs it newly refused had been crossed safely).
+
+    A climb's band is the longest run of safe speeds (`safe_band`): the planner holds a climb
+    between its minimum and maximum. A descent's is the run up from the slowest tested speed
+    (`max_safe_speed`), since the planner takes its bound as a maximum and any slower speed
+    as safe. Descents flip at middle speeds and cross slow and fast: 0.5 m at -0.7 rad on
+    mu 0.5 crossed at 0.1-0.6 and 1.4-2.0 m/s; its robust band was 2.0-2.0, the network's
+    maximum 1.03 m/s, and the vehicle, let down it at up to that, flipped.
     """
     groups: dict[tuple[float, float, float], list[dict[str, Any]]] = defaultdict(list)
     for r in rows:
@@ -163,7 +170,12 @@ def ramp_labels(rows: Sequence[dict[str, Any]], robust: bool = True) -> pa.Table
             all(ok_at[c].get(v, True) for c in near) and ok_at[(length, angle, mu)][v]
             for v in speeds
         ]
-        band = safe_band(speeds, ok)
+        if angle < 0:
+            # A descent's bound is a maximum: every slower speed must be safe too.
+            hi = max_safe_speed(speeds, ok)
+            band = (min(speeds), hi) if hi > 0.0 else None
+        else:
+            band = safe_band(speeds, ok)
         out.append(
             {
                 "length_m": length,

@@ -68,7 +68,7 @@ SPECS: dict[str, NetworkSpec] = {
     ),
     # 24 hidden units (the paper's 5 fitted its 0.4-0.6 rad grid): over the seed grid's
     # 0.1-0.9 rad, 0.5-4.5 m, mu 0.05-1 box 5 units misjudged 4.4 % of the training ramps,
-    # 24 units 0.2 % (5-fold CV: 5.0 % vs 4.1 %; docs/models.md).
+    # 24 units 0.2 % (5-fold CV: 5.0 % vs 4.1 %; before the 0.2 and 0.3 m lengths; docs/models.md).
     "traversability": NetworkSpec(
         "traversability", "traversable", ("m", "rad", "1"), 24, "probability", (0.0, 1.0), "none",
         "probability the ramp can be crossed at some tested speed (section V-C-2)",

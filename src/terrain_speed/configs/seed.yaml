@@ -13,8 +13,11 @@ flat:  # 12 turns x 7 mu x 10 speeds = 840 trials, all run at delta = 4 m (judge
   mu: [1.0, 0.5, 0.2, 0.09, 0.05, 0.02, 0.009]
   speed_mps: {start: 0.2, stop: 2.0, step: 0.2}
   delta_m: 4.0
-ramp:  # 6 lengths x 18 signed angles x 5 mu x 20 speeds = 10800 trials; + climbs, - descends
-  length_m: [0.5, 1.0, 1.5, 2.0, 3.0, 4.5]
+ramp:  # 8 lengths x 18 signed angles x 5 mu x 20 speeds = 14400 trials; + climbs, - descends
+  # 0.2 and 0.3 m: random courses end a plateau with descents as short as 0.15 m, and a
+  # ramp shorter than trained is judged at the trained edge, where 0.5 m at -0.7 rad flips
+  # at middle speeds while every 0.2 m descent of the grid is crossed at all 20 speeds.
+  length_m: [0.2, 0.3, 0.5, 1.0, 1.5, 2.0, 3.0, 4.5]
   angle_rad: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, -0.1, -0.2, -0.3, -0.4, -0.5, -0.6, -0.7, -0.8, -0.9]
   mu: [0.05, 0.09, 0.2, 0.5, 1.0]
   speed_mps: {start: 0.1, stop: 2.0, step: 0.1}

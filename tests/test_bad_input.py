@@ -292,6 +292,10 @@ OPTION_CASES: list[tuple[list[str], tuple[str, ...]]] = [
     (["courses", "random", "--n", "3", "--seed", "1", "--out", "{file}"], ("--out",)),
     (["courses", "random", "--n", "many", "--seed", "1", "--out", "{tmp}/c"], ("--n",)),
     (["courses", "random", "--n", "2", "--seed", "1", "--out", "{file}/sub"], ("--out",)),
+    (
+        ["courses", "random", "--n", "2", "--seed", "1", "--out", "{tmp}/c", "--profile", "x"],
+        ("--profile",),
+    ),
     (["courses", "case-study", "--out", "{file}"], ("--out",)),
     (["courses", "case-study", "--out", "{file}/sub"], ("--out",)),
     (["campaign", "{tmp}/nowhere", "--planner", "constant", "--speed", "1"], ("nowhere",)),

@@ -79,6 +79,25 @@ def test_courses_spread_over_the_format_and_past_the_training_domain(sample):
     assert np.sum((up[:, 2] > 0.5) & (up[:, 0] < 0.45)) > 5
 
 
+def test_the_wide_profile_reaches_further_into_the_format(tmp_path):
+    """Its files are valid courses (they load and build) and, over 40 of them, hold ramps
+    shorter and longer than the default draw's 0.5-4.5 m, steeper than 0.9 rad, and more
+    surfaces below the trained mu 0.009."""
+    wide = course_gen.PROFILES["wide"]
+    files = generate_courses(40, seed=3, out_dir=tmp_path, params=wide)
+    lengths, angles, mus = [], [], []
+    for f in files:
+        course = load_course(f)
+        assert build_model(course).nbody > 1
+        mus += [course.spec.friction, *(z.friction for z in course.spec.zones)]
+        for p in course.spec.paths:
+            lengths += [r.length_m for r in p.ramps]
+            angles += [abs(r.angle_rad) for r in p.ramps]
+    assert min(lengths) < 0.5 and max(lengths) > 4.5 and max(angles) > 0.9
+    assert np.mean(np.asarray(mus) < 0.009) > 0.05
+    assert verify_manifest(tmp_path) == []
+
+
 def test_ramps_keep_clear_of_turns_and_have_one_friction(sample):
     for data in sample[:60]:
         course = build_course(parse_course(data))

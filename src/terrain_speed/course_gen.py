@@ -75,6 +75,32 @@ class CourseGenParams:
     max_tries: int = 400
 
 
+# Named parameter sets for `terrain-speed courses random --profile`. "wide" reaches further
+# into what the course format allows (to find failures the default draw does not): mu from
+# 0.004 (10 % of surfaces below the trained 0.009), ramps 0.15-8 m at 0.05-1.0 rad, corridors
+# of 0.3-6 m, a quarter of the turns sharp, up to 7 zones of 0.8-15 m.
+PROFILES: dict[str, CourseGenParams] = {
+    "default": CourseGenParams(),
+    "wide": CourseGenParams(
+        segments=(2, 7),
+        mu_range=(0.004, 1.0),
+        low_mu_share=0.1,
+        sharp_turn_share=0.25,
+        deviation_walls_m=(0.5, 3.0),
+        deviation_open_m=(0.3, 6.0),
+        raised_start_share=0.3,
+        ramp_chance=0.7,
+        ramp_length_m=(0.15, 8.0),
+        ramp_angle_rad=(0.05, RAMP_ANGLE_MAX_RAD),
+        max_elevation_m=4.0,
+        zones=(0, 7),
+        ramp_surface_share=0.5,
+        ramp_surface_mu=(0.02, 1.0),
+        zone_size_m=(0.8, 15.0),
+    ),
+}
+
+
 class _Reject(Exception):
     """A draw that breaks a constraint; the generator draws again."""
 

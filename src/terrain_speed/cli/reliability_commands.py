@@ -20,7 +20,7 @@ from terrain_speed.campaign import (
     run_campaign,
 )
 from terrain_speed.cli._app import InputError, app, fail, print_json, user_errors
-from terrain_speed.course_gen import generate_courses
+from terrain_speed.course_gen import PROFILES, generate_courses
 
 courses_app = typer.Typer(
     help="Course files for campaigns: random ones, or the case study's cells.",
@@ -49,10 +49,15 @@ def courses_random(
     n: int = typer.Option(..., "--n", help="How many courses to write."),
     seed: int = typer.Option(..., "--seed", help="Seed: the same seed gives the same files."),
     out: Path = typer.Option(..., "--out", help="Directory for course_NNNN.yaml + manifest."),
+    profile: str = typer.Option(
+        "default", "--profile", help="Parameter set: default, or wide (further into the format)."
+    ),
 ) -> None:
     """Write N random valid course files (turns, ramps, zones, walls or open, alternatives)."""
     with user_errors():
         problems = []
+        if profile not in PROFILES:
+            problems.append(f"--profile: {profile!r} is not one of {sorted(PROFILES)}")
         if not 1 <= n <= MAX_COURSES:
             problems.append(f"--n: {n} is outside [1, {MAX_COURSES}]")
         if seed < 0:
@@ -62,7 +67,7 @@ def courses_random(
         if problems:
             raise InputError(problems)
         try:
-            files = generate_courses(n, seed, out)
+            files = generate_courses(n, seed, out, PROFILES.get(profile))
         except OSError as err:
             raise InputError(f"{out}: --out: cannot write ({err.strerror})") from None
     print(f"wrote {len(files)} course(s) and manifest.json to {out}")

@@ -495,6 +495,20 @@ def _command_at(planner: AdaptivePlanner, path: ResampledPath, x: float, yaw: fl
     return speed
 
 
+def test_traction_hold_misaligned_keeps_the_command_while_eq4_withholds_a_speed_up():
+    """Target 1.5 m/s held by eq. 4 (heading 0.5 rad off), command at 0.5: by default the
+    traction ramp still rises towards the target; with `traction_hold_misaligned` it stays."""
+    course = _course([{"name": "p", "waypoints": [[0, 0], [30, 0]]}], 1.0, 3.0)
+    for hold, rises in ((False, True), (True, False)):
+        planner = AdaptivePlanner(AnalyticModels(), PlannerParams(traction_hold_misaligned=hold))
+        (path,) = _reset(planner, course)
+        _command_at(planner, path, 2.0, 0.5, 0.5)  # the first tick passes eq. 4 parked
+        planner._previous_mps, planner._target_mps, planner._aligned_ticks = 0.5, 1.5, 0
+        v = _command_at(planner, path, 2.0, 0.5, 0.5)
+        assert planner.decision_trace()["bound"][-1] in ("alignment_hold", "traction")
+        assert (v > 0.5 + 1e-9) is rises, v
+
+
 def test_a_ramp_is_approached_at_a_crawl_when_not_lined_up_with_it():
     params = PlannerParams()
     planner = AdaptivePlanner(AnalyticModels(), params)

@@ -200,6 +200,14 @@ class PlannerParams:
     # friction left for steering) cost 2-6 % of median time on random courses. Braking is
     # not limited (the envelope brakes at the measured rate). inf: no limit.
     traction_accel_share: float = 1.0
+    # True: while eq. 4 withholds a speed-up (the heading is off), the traction ramp does not
+    # rise either. Eq. 4 holds the target (below), and a ramp still rising to it let a vehicle
+    # that passed eq. 4 after a 61 degree corner on mu 0.053, then swung off again, speed up
+    # from 0.7 to 1.46 m/s while swinging; it overshot the straight and touched the wall (wide
+    # random course seed 103 no. 253, which True fixes). Off by default: under odometry noise
+    # eq. 4 seldom passes, and True stalled all 10 case-study cells at odom-noise 0.3 (10/10
+    # without) and took odom-noise 0.1 from ratio 0.81 to 1.18 (docs/reliability.md).
+    traction_hold_misaligned: bool = False
     # The envelope's turn angles (eq. 3 per point) against the vehicle's yaw ("yaw", as the
     # paper's eq. 3) or, beyond the paper, the larger of that and the turn against the path's
     # own heading at the vehicle ("yaw_and_path", default): a yaw swinging after a corner on
@@ -702,6 +710,8 @@ class AdaptivePlanner:
         self._target_mps = v
         mu_tyres = self._mu_under(path_k, i)
         limit = self._traction_limit_mps(mu_tyres, obs.speed_mps)
+        if held and p.traction_hold_misaligned:
+            limit = min(limit, self._previous_mps)
         if v > limit:
             v, bound, bound_value = limit, BOUND_TRACTION, limit
             why += f"; speeding up at {p.traction_accel_share:g} mu g (mu={mu_tyres:g})"

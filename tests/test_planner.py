@@ -311,6 +311,42 @@ def test_a_straight_on_ice_is_vouched_for_and_driven():
     assert v > 0.0 and planner.halted is None
 
 
+@pytest.mark.parametrize(
+    ("zone_y", "waypoints", "mu_zone", "refused"),
+    [
+        (0.14, ICE_TURN, 0.005, True),  # the corner's outer side: one track on the ice
+        (1.5, ICE_TURN, 0.005, False),  # the zone well clear of both tracks
+        (0.14, ICE_TURN, 0.05, False),  # split, but the low side is in the trained range
+        (0.14, [[0, 0], [20, 0]], 0.005, False),  # along the zone's edge without turning
+    ],
+)
+def test_a_turn_with_one_track_on_untrained_ice_is_refused(zone_y, waypoints, mu_zone, refused):
+    """Floor mu 0.9; a zone from 0.14 m left of the path (its edge between the centre line
+    and the left track, half the track = 0.19 m), from x = 5 to 9.5, before a left turn."""
+    zone = {
+        "friction": mu_zone,
+        "polygon": [[5, zone_y], [5, zone_y + 8], [9.5, zone_y + 8], [9.5, zone_y]],
+    }
+    course = build_course(
+        parse_course(
+            {
+                "name": "split",
+                "friction": 0.9,
+                "deviation_m": 1.0,
+                "walls": False,
+                "paths": [{"name": "main", "waypoints": waypoints}],
+                "zones": [zone],
+            }
+        )
+    )
+    planner = AdaptivePlanner(SparseIceModels())
+    path = _reset(planner, course)[0]
+    planner(_obs(0.0, 0.0, 0.0, path))
+    assert (planner.halted is not None) is refused, planner.halted
+    if refused:
+        assert "split-mu turn at s=" in planner.halted and "not vouched for" in planner.halted
+
+
 def test_an_unvouched_turn_far_ahead_is_refused_only_once_in_sight():
     course = _course([{"name": "main", "waypoints": [[0, 0], [60, 0], [60, 10]]}], mu=0.005)
     planner = AdaptivePlanner(SparseIceModels())

@@ -1,9 +1,9 @@
 """Random courses on which the adaptive planner once failed (seeds 1 to 6 of `courses
-random`), run with real MuJoCo: the safety verdicts hold on every one, and a course some
-constant speed finishes is finished. Courses it does not finish are strict xfails of the
-second test naming why (tests/data/*/manifest.json); they stay in the first, so a safe halt
-that turns into a flip fails; a course still unsafe (manifest "unsafe") is a strict xfail
-there too.
+random`, seed 103 of `--profile wide`, and a few hand-made), run with real MuJoCo: the
+safety verdicts hold on every one, and a course some constant speed finishes is finished.
+Courses it does not finish are strict xfails of the second test naming why
+(tests/data/*/manifest.json); they stay in the first, so a safe halt that turns into a flip
+fails; a course still unsafe (manifest "unsafe") is a strict xfail there too.
 """
 
 from __future__ import annotations

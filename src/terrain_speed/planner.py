@@ -499,7 +499,13 @@ class AdaptivePlanner:
         self._index_shift = -1  # set on a path switch: the loop's index refers to the old path
         self._trace: list[tuple[Any, ...]] = []
         self._events: list[str] = []
-        self._unvouched = [self._sense_unvouched(k) for k in range(len(paths))]
+        self._unvouched = [
+            sorted(
+                self._sense_unvouched(k) + self._sense_split_turns(k),
+                key=lambda st: st.s_start_m,
+            )
+            for k in range(len(paths))
+        ]
         if callable(reseed):
             reseed()  # the sensing's queries do not change the drive's answers either
 
@@ -954,6 +960,74 @@ class AdaptivePlanner:
                         f"turn at s={s_j:.1f} m",
                         f"({math.degrees(theta):.0f} deg within {window:.1f} m, mu={mu:g})",
                         note,
+                    )
+                )
+            last = j
+        for st in stretches:
+            self._events.append(f"path {self._name(k)} {st.label} {st.detail}: {st.note}")
+        return stretches
+
+    def _sense_split_turns(self, k: int) -> list[UnvouchedStretch]:
+        """Returns the stretches of path k where the vehicle would turn with one track on
+        friction below the trained range and the other on at least twice as much.
+
+        Beyond the paper: every flat trial had one mu under both tracks, and below the
+        trained mu the extrapolation (`_sense_unvouched`) assumes uniform ice. With one track
+        on grip a skid-steer runs at its grippy side's wheel speed, v + omega W / 2, and hardly
+        turns: a 119 degree corner whose centre line was on mu 0.93 but whose inner tyres
+        were on a mu 0.0063 zone 0.14 m away threw the vehicle 5.8 m out of its corridor at
+        1.1 m/s under a 0.22 m/s command (a wide random course), as a 110 degree corner at a
+        mu 0.0068 zone's edge had carried it into a wall (seed 4 no. 92). Such a turn (more
+        than `alignment_eps_rad` of heading change within the creep's window either side of
+        the point) is refused like an unvouched one.
+        """
+        if self._course is None:
+            return []
+        p = self.params
+        path = self._paths[k]
+        n = len(path)
+        x, y, h = path.points_m[:, 0], path.points_m[:, 1], path.heading_rad
+        half = 0.5 * VEHICLE_TRACK_M
+        nx, ny = -np.sin(h) * half, np.cos(h) * half
+        left = self._course.friction_at(x + nx, y + ny)
+        right = self._course.friction_at(x - nx, y - ny)
+        lo, hi = np.minimum(left, right), np.maximum(left, right)
+        split = np.flatnonzero(hi >= 2.0 * lo)
+        if split.size == 0:
+            return []
+        below: dict[float, bool] = {}
+        for mu_u in np.unique(lo[split]):
+            below[float(mu_u)] = not self.models.flat_max_speed(
+                float(mu_u), math.pi, self._delta_flat_m
+            ).vouched
+        stretches: list[UnvouchedStretch] = []
+        last = -2
+        for j in split.tolist():
+            mu = float(lo[j])
+            if not below.get(mu, False):
+                continue
+            decel = p.brake_safety_factor * float(self.models.braking_decel_mps2(mu))
+            if not (math.isfinite(decel) and decel > 0.0):
+                continue
+            w = int(
+                (p.envelope_reach_m + p.alignment_creep_mps**2 / (2.0 * decel)) / path.spacing_m
+            )
+            a, e = max(0, j - w), min(n, j + w + 1)
+            theta = float(np.max(np.abs(wrap_angle(h[a:e] - h[a]))))
+            if theta < p.alignment_eps_rad:
+                continue
+            s_j = float(path.s_m[j])
+            if j == last + 1 and stretches:
+                stretches[-1] = dataclasses.replace(stretches[-1], s_end_m=s_j)
+            else:
+                stretches.append(
+                    UnvouchedStretch(
+                        float(path.s_m[a]),
+                        s_j,
+                        f"split-mu turn at s={s_j:.1f} m",
+                        f"({math.degrees(theta):.0f} deg, tracks on mu {mu:g} and "
+                        f"{float(hi[j]):g})",
+                        "no trial had split mu; below the trained mu on one track",
                     )
                 )
             last = j

@@ -411,6 +411,19 @@ def envelope_bound_mps(
     return math.sqrt(bound_mps * bound_mps + 2.0 * decel_mps2 * max(ahead_m - margin_m, 0.0))
 
 
+SPLIT_MU_RATIO = 2.0  # one track on this many times the other's friction: split mu
+
+
+def track_friction(
+    course: Course, x_m: np.ndarray, y_m: np.ndarray, heading_rad: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Returns the friction under the left and the right track (half the effective track
+    either side of the points, across `heading_rad`)."""
+    half = 0.5 * VEHICLE_TRACK_M
+    nx, ny = -np.sin(heading_rad) * half, np.cos(heading_rad) * half
+    return course.friction_at(x_m + nx, y_m + ny), course.friction_at(x_m - nx, y_m - ny)
+
+
 def climb_energy_speed_mps(angle_rad: float, mu: float, length_m: float, factor: float) -> float:
     """Returns sqrt(factor * 2 g L (sin a - mu cos a)): the entry speed whose kinetic energy
     covers what traction cannot lift up the slope (0 where friction holds the vehicle)."""
@@ -815,15 +828,13 @@ class AdaptivePlanner:
         return math.copysign(cap, w), f"standing still: yaw rate capped at {cap:.2f} rad/s"
 
     def _split_mu(self, obs: Observation) -> bool:
-        """Returns whether the friction under the two tracks differs by 2x or more."""
+        """Returns whether the friction under the two tracks differs by `SPLIT_MU_RATIO`."""
         if self._course is None:
             return False
-        half = 0.5 * VEHICLE_TRACK_M
-        nx, ny = -math.sin(obs.yaw_rad) * half, math.cos(obs.yaw_rad) * half
-        mu = self._course.friction_at(
-            np.array([obs.x_m + nx, obs.x_m - nx]), np.array([obs.y_m + ny, obs.y_m - ny])
+        left, right = track_friction(
+            self._course, np.array(obs.x_m), np.array(obs.y_m), np.array(obs.yaw_rad)
         )
-        return bool(np.max(mu) >= 2.0 * np.min(mu))
+        return bool(max(left, right) >= SPLIT_MU_RATIO * min(left, right))
 
     def _near_ramp(self, k: int, s_m: float, drift_m: float) -> bool:
         """Returns whether the vehicle may be on a ramp of path k, or within the reach before
@@ -908,15 +919,10 @@ class AdaptivePlanner:
         path = self._paths[k]
         mus = self._mu[k]
         n = len(path)
-        probe: dict[float, bool] = {}
         stretches: list[UnvouchedStretch] = []
         # Only points a little before a mu where some turn can be unvouched need a look (the
         # sharpest turn's prediction says whether any can; on most courses none can).
-        for mu_u in np.unique(mus):
-            if math.isfinite(mu_u) and mu_u > 0.0:
-                probe[float(mu_u)] = self.models.flat_max_speed(
-                    float(mu_u), math.pi, self._delta_flat_m
-                ).vouched
+        probe = self._probe_sharpest_turn(mus)
         low = np.flatnonzero(~np.array([probe.get(float(m), True) for m in mus]))
         if low.size == 0:
             return stretches
@@ -967,6 +973,15 @@ class AdaptivePlanner:
             self._events.append(f"path {self._name(k)} {st.label} {st.detail}: {st.note}")
         return stretches
 
+    def _probe_sharpest_turn(self, mus: np.ndarray) -> dict[float, bool]:
+        """Returns, per distinct finite positive mu, whether the flat model vouches for a
+        180 degree turn there (False only below the trained mu, where it extrapolates)."""
+        return {
+            float(mu): self.models.flat_max_speed(float(mu), math.pi, self._delta_flat_m).vouched
+            for mu in np.unique(mus)
+            if math.isfinite(mu) and mu > 0.0
+        }
+
     def _sense_split_turns(self, k: int) -> list[UnvouchedStretch]:
         """Returns the stretches of path k where the vehicle would turn with one track on
         friction below the trained range and the other on at least twice as much.
@@ -986,25 +1001,18 @@ class AdaptivePlanner:
         p = self.params
         path = self._paths[k]
         n = len(path)
-        x, y, h = path.points_m[:, 0], path.points_m[:, 1], path.heading_rad
-        half = 0.5 * VEHICLE_TRACK_M
-        nx, ny = -np.sin(h) * half, np.cos(h) * half
-        left = self._course.friction_at(x + nx, y + ny)
-        right = self._course.friction_at(x - nx, y - ny)
+        h = path.heading_rad
+        left, right = track_friction(self._course, path.points_m[:, 0], path.points_m[:, 1], h)
         lo, hi = np.minimum(left, right), np.maximum(left, right)
-        split = np.flatnonzero(hi >= 2.0 * lo)
+        split = np.flatnonzero(hi >= SPLIT_MU_RATIO * lo)
         if split.size == 0:
             return []
-        below: dict[float, bool] = {}
-        for mu_u in np.unique(lo[split]):
-            below[float(mu_u)] = not self.models.flat_max_speed(
-                float(mu_u), math.pi, self._delta_flat_m
-            ).vouched
+        vouched = self._probe_sharpest_turn(lo[split])
         stretches: list[UnvouchedStretch] = []
         last = -2
         for j in split.tolist():
             mu = float(lo[j])
-            if not below.get(mu, False):
+            if vouched.get(mu, True):
                 continue
             decel = p.brake_safety_factor * float(self.models.braking_decel_mps2(mu))
             if not (math.isfinite(decel) and decel > 0.0):

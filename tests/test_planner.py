@@ -531,18 +531,21 @@ def _command_at(planner: AdaptivePlanner, path: ResampledPath, x: float, yaw: fl
     return speed
 
 
-def test_traction_hold_misaligned_keeps_the_command_while_eq4_withholds_a_speed_up():
-    """Target 1.5 m/s held by eq. 4 (heading 0.5 rad off), command at 0.5: by default the
-    traction ramp still rises towards the target; with `traction_hold_misaligned` it stays."""
+def test_the_traction_ramp_rises_slower_while_eq4_withholds_a_speed_up():
+    """Target 1.5 m/s held by eq. 4 (heading 0.5 rad off), command and speed at 0.5 on mu 1:
+    the ramp rises by `misaligned_ramp_share` of one tick's mu g (0.196 m/s at share 1)."""
     course = _course([{"name": "p", "waypoints": [[0, 0], [30, 0]]}], 1.0, 3.0)
-    for hold, rises in ((False, True), (True, False)):
-        planner = AdaptivePlanner(AnalyticModels(), PlannerParams(traction_hold_misaligned=hold))
+    tick = 9.81 * 0.02
+    for share in (1.0, 0.5, 0.0):
+        planner = AdaptivePlanner(AnalyticModels(), PlannerParams(misaligned_ramp_share=share))
         (path,) = _reset(planner, course)
         _command_at(planner, path, 2.0, 0.5, 0.5)  # the first tick passes eq. 4 parked
         planner._previous_mps, planner._target_mps, planner._aligned_ticks = 0.5, 1.5, 0
         v = _command_at(planner, path, 2.0, 0.5, 0.5)
         assert planner.decision_trace()["bound"][-1] in ("alignment_hold", "traction")
-        assert (v > 0.5 + 1e-9) is rises, v
+        assert v == pytest.approx(0.5 + share * tick), share
+    with pytest.raises(ValueError, match="misaligned_ramp_share"):
+        PlannerParams(misaligned_ramp_share=1.5)
 
 
 def test_a_ramp_is_approached_at_a_crawl_when_not_lined_up_with_it():

@@ -200,14 +200,15 @@ class PlannerParams:
     # friction left for steering) cost 2-6 % of median time on random courses. Braking is
     # not limited (the envelope brakes at the measured rate). inf: no limit.
     traction_accel_share: float = 1.0
-    # True: while eq. 4 withholds a speed-up (the heading is off), the traction ramp does not
-    # rise either. Eq. 4 holds the target (below), and a ramp still rising to it let a vehicle
-    # that passed eq. 4 after a 61 degree corner on mu 0.053, then swung off again, speed up
-    # from 0.7 to 1.46 m/s while swinging; it overshot the straight and touched the wall (wide
-    # random course seed 103 no. 253, which True fixes). Off by default: under odometry noise
-    # eq. 4 seldom passes, and True stalled all 10 case-study cells at odom-noise 0.3 (10/10
-    # without) and took odom-noise 0.1 from ratio 0.81 to 1.18 (docs/reliability.md).
-    traction_hold_misaligned: bool = False
+    # While eq. 4 withholds a speed-up (the heading is off), the traction ramp rises at this
+    # share of its rate. Eq. 4 holds the target (below), and a ramp rising at full rate to it
+    # let a vehicle that passed eq. 4 after a corner on mu 0.053-0.064, then swung off again,
+    # speed up from 0.7 to 1.46 m/s while swinging; it overshot the straight and touched the
+    # wall (wide random courses seed 103 no. 253, seed 105 no. 205; 0.5 fixes both). 0 holds
+    # the command: under odometry noise eq. 4 seldom passes, and holding the command (the
+    # first form) stalled all 10 case-study cells at odom-noise 0.3; 0.5 keeps them 10/10
+    # (docs/reliability.md).
+    misaligned_ramp_share: float = 0.5
     # The envelope's turn angles (eq. 3 per point) against the vehicle's yaw ("yaw", as the
     # paper's eq. 3) or, beyond the paper, the larger of that and the turn against the path's
     # own heading at the vehicle ("yaw_and_path", default): a yaw swinging after a corner on
@@ -228,6 +229,10 @@ class PlannerParams:
                 raise ValueError(f"{name}: {getattr(self, name)!r} is not one of {allowed}")
         if not self.traction_accel_share > 0.0:
             raise ValueError(f"traction_accel_share: {self.traction_accel_share} must be > 0")
+        if not 0.0 <= self.misaligned_ramp_share <= 1.0:
+            raise ValueError(
+                f"misaligned_ramp_share: {self.misaligned_ramp_share} is not in [0, 1]"
+            )
 
     @property
     def envelope_reach_m(self) -> float:
@@ -728,9 +733,9 @@ class AdaptivePlanner:
         # rise by one tick's worth per pass (0.3 m/s for 300 s on mu 0.009, case study).
         self._target_mps = v
         mu_tyres = self._mu_under(path_k, i)
-        limit = self._traction_limit_mps(mu_tyres, obs.speed_mps)
-        if held and p.traction_hold_misaligned:
-            limit = min(limit, self._previous_mps)
+        limit = self._traction_limit_mps(
+            mu_tyres, obs.speed_mps, p.misaligned_ramp_share if held else 1.0
+        )
         if v > limit:
             v, bound, bound_value = limit, BOUND_TRACTION, limit
             why += f"; speeding up at {p.traction_accel_share:g} mu g (mu={mu_tyres:g})"
@@ -778,14 +783,15 @@ class AdaptivePlanner:
             f"{ahead:.1f} m before it the vehicle reaches only {reach:.2f} m/s"
         )
 
-    def _traction_limit_mps(self, mu_tyres: float, speed_mps: float) -> float:
+    def _traction_limit_mps(self, mu_tyres: float, speed_mps: float, share: float = 1.0) -> float:
         """Returns the fastest command this tick may give: the current speed (the last
         command or the measured speed, whichever is higher) plus what `traction_accel_share`
-        of the friction under the tyres adds in one tick. From the measured speed too, so
-        that a command that dipped for a tick while the vehicle kept its speed (odometry
-        noise) is not ramped up again from the dip."""
+        of the friction under the tyres adds in one tick, times `share` (the
+        `misaligned_ramp_share` while eq. 4 withholds a speed-up). From the measured speed
+        too, so that a command that dipped for a tick while the vehicle kept its speed
+        (odometry noise) is not ramped up again from the dip."""
         p = self.params
-        accel = p.traction_accel_share * mu_tyres * GRAVITY_MPS2
+        accel = 0.0 if share == 0.0 else share * p.traction_accel_share * mu_tyres * GRAVITY_MPS2
         return max(self._previous_mps, speed_mps) + accel * p.control_dt_s
 
     def _unpin(self, obs: Observation, v: float, w: float) -> tuple[float, str]:

@@ -67,7 +67,7 @@ def courses_random(
         if problems:
             raise InputError(problems)
         try:
-            files = generate_courses(n, seed, out, PROFILES.get(profile))
+            files = generate_courses(n, seed, out, PROFILES[profile])
         except OSError as err:
             raise InputError(f"{out}: --out: cannot write ({err.strerror})") from None
     print(f"wrote {len(files)} course(s) and manifest.json to {out}")

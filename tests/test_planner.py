@@ -44,8 +44,10 @@ class AnalyticModels:
     (the motors cap it on grip).
     """
 
-    def __init__(self, lookahead_scale: float = 1.0):
+    def __init__(self, lookahead_scale: float = 1.0, infeasible_below_delta_m: float = 0.0):
         self.lookahead_scale = lookahead_scale
+        # Turns of 45 deg or more at a delta below this have no safe speed (flat_feasible 0).
+        self.infeasible_below_delta_m = infeasible_below_delta_m
 
     def lookahead_m(self, mu: float) -> float:
         table = 2.5 if mu >= 0.2 else 5.0 if mu >= 0.04 else 10.0 if mu >= 0.009 else 15.0
@@ -58,6 +60,10 @@ class AnalyticModels:
         r = delta_m * c / (1.0 - c)
         v = min(2.0, max(0.2, math.sqrt(0.25 * mu * G_MPS2 * r)))
         return SpeedPrediction(v, v, 0.0)
+
+    def flat_feasible(self, mu: float, turn_rad: float, delta_m: float) -> float:
+        sharp = abs(turn_rad) >= math.radians(45.0)
+        return 0.0 if sharp and delta_m < self.infeasible_below_delta_m else 1.0
 
     def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
         return 1.0 if angle_rad < 0 or mu >= 1.1 * math.tan(angle_rad) else 0.0
@@ -301,6 +307,47 @@ def test_a_turn_no_trial_vouches_for_is_refused_at_sensing_range(mu: float, halt
         assert "turn at s=" in planner.halted and "not vouched for" in planner.halted
         assert "mu=0.005" in planner.halted
         assert planner.decision_trace()["bound"][-1] == BOUND_HALT
+
+
+@pytest.mark.parametrize(
+    ("waypoints", "delta_m", "halts"),
+    [
+        (ICE_TURN, 0.4, True),  # a 90 degree corner where no speed keeps within delta
+        (ICE_TURN, 1.0, False),  # the same corner with room
+        ([[0, 0], [10, 0], [20, 3]], 0.4, False),  # a 17 degree bend: feasible
+        ([[0, 0], [30, 0]], 0.4, False),  # a straight
+    ],
+)
+def test_a_turn_no_speed_keeps_within_delta_is_refused(waypoints, delta_m: float, halts: bool):
+    """flat_feasible < 0.5 (here: turns of 45 deg or more below delta 0.5 m) makes the turn
+    unvouched: refused at sensing range though the flat speed itself is in the trained range."""
+    course = _course([{"name": "main", "waypoints": waypoints}], mu=0.5, delta=delta_m)
+    planner = AdaptivePlanner(AnalyticModels(infeasible_below_delta_m=0.5))
+    path = _reset(planner, course)[0]
+    v, _ = planner(_obs(0.0, 0.0, 0.0, path))
+    assert (planner.halted is not None) is halts, planner.halted
+    assert (v == 0.0) is halts
+    if halts:
+        assert "turn at s=" in planner.halted and "not vouched for" in planner.halted
+        assert "flat_feasible p=0.00" in planner.halted
+
+
+def test_an_infeasible_turn_is_replanned_around():
+    """The main path's 90 degree corners are infeasible at delta 0.4 m; a straight to the
+    same goal is taken instead."""
+    spec = {
+        "name": "t",
+        "friction": 0.5,
+        "deviation_m": 0.4,
+        "paths": [
+            {"name": "main", "waypoints": [[0, 0], [10, 0], [10, 5], [30, 5]]},
+            {"name": "straight", "waypoints": [[0, 0], [30, 5]]},
+        ],
+    }
+    planner = AdaptivePlanner(AnalyticModels(infeasible_below_delta_m=0.5))
+    paths = _reset(planner, build_course(parse_course(spec)))
+    v, _ = planner(_obs(0.0, 0.0, math.atan2(5.0, 30.0), paths[0]))
+    assert planner.active_path == 1 and planner.halted is None and v > 0.0
 
 
 def test_a_straight_on_ice_is_vouched_for_and_driven():

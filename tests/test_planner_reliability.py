@@ -45,6 +45,9 @@ class SimpleModels:
         v = min(2.0, max(0.2, math.sqrt(0.25 * mu * G_MPS2 * delta_m * c / (1.0 - c))))
         return SpeedPrediction(v, v, 0.0)
 
+    def flat_feasible(self, mu: float, turn_rad: float, delta_m: float) -> float:
+        return 1.0
+
     def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
         return 1.0
 

@@ -73,11 +73,16 @@ def test_fast_query_equals_batched_formula(models: LearnedSpeedModels, name: str
         "downhill": (0.5, -0.5, 2.0),  # on the label grid: the corner guard asks nothing more
         "uphill": (1.0, 0.5, 1.0),
         "uphill_max": (1.0, 0.6, 1.0),
+        "flat_feasible": (0.5, math.radians(90), 0.45),  # on its boundary: p far from 0 and 1
     }[name]
     rng = np.random.default_rng([fresh.settings.seed, sm.NETWORK_NAMES.index(name)])
     samples = net.samples(np.array([raw]), fresh.settings.samples, rng)
     if name == "traversability":
         assert fresh.ramp_traversable(*raw) == pytest.approx(samples.mean(), abs=1e-12)
+        return
+    if name == "flat_feasible":
+        assert 0.05 < samples.mean() < 0.95
+        assert fresh.flat_feasible(*raw) == pytest.approx(samples.mean(), abs=1e-12)
         return
     side = 1.0 if name == "uphill" else -1.0
     adjusted, mean, std = sm.adjust_samples(net, samples, fresh.settings.std_multiple, side)
@@ -93,6 +98,23 @@ def test_fast_query_equals_batched_formula(models: LearnedSpeedModels, name: str
     assert pred.mean_mps == pytest.approx(mean[0], abs=1e-12)
     assert pred.std_mps == pytest.approx(std[0], abs=1e-12)
     assert pred.std_mps > 0
+
+
+def test_flat_feasible_marks_the_turns_no_tested_speed_kept_within_delta(
+    models: LearnedSpeedModels,
+) -> None:
+    """The seed trials: pure pursuit cuts a 90 degree corner by ~0.43 m at 0.2 m/s, so at
+    delta 0.3 m no speed is safe there; with 1 m of room, or on a straight, every speed is."""
+    for mu in (0.05, 0.5, 1.0):
+        assert models.flat_feasible(mu, math.radians(90), 0.3) < 0.5
+        assert models.flat_feasible(mu, math.radians(90), 1.0) > 0.5
+        assert models.flat_feasible(mu, 0.0, 0.25) > 0.5
+    meta = models.networks["flat_feasible"].metadata
+    assert meta["metrics"]["false_positives"] == 0  # no infeasible label called feasible
+    with pytest.raises(ValueError, match="flat_feasible"):
+        models.flat_feasible(math.nan, 0.0, 1.0)
+    with pytest.raises(ValueError, match="must be > 0"):
+        models.flat_feasible(0.5, 0.0, 0.0)
 
 
 def test_adjustment_is_on_the_safe_side_and_reproducible() -> None:
@@ -243,9 +265,17 @@ def test_load_round_trip_of_a_copy(model_dir: Path) -> None:
         (lambda d: _resign(d, "flat", format_version=99), "flat.json: format_version: 99"),
         (
             lambda d: _resign(d, "flat", format_version=1),
-            "format_version: 1 (a four-network set without uphill_max)",
+            "format_version: 1 (a four-network set without uphill_max",
         ),
         (lambda d: (d / "uphill_max.json").unlink(), "uphill_max.json: (file): no such file"),
+        (
+            lambda d: _resign(d, "flat", format_version=2),
+            "format_version: 2 (a five-network set without flat_feasible)",
+        ),
+        (
+            lambda d: (d / "flat_feasible.npz").unlink(),
+            "flat_feasible.npz: (file): no such file",
+        ),
         (
             lambda d: _resign(d, "downhill", inputs=["mu", "length_m", "angle_rad"]),
             "downhill.json: inputs",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -104,6 +105,20 @@ def test_saved_network_predicts_what_was_trained(labels_dir: Path, cli_models: P
     assert np.all((loaded.point(x_raw) >= 0.2) & (loaded.point(x_raw) <= 2.0))
 
 
+def test_flat_feasible_learns_where_no_speed_is_safe(labels_dir: Path, cli_models: Path) -> None:
+    """The synthetic labels have no safe speed for turns of 60 deg or more at delta 0.3 m."""
+    labels = train.load_labels(labels_dir)
+    x_raw, y = train.network_data("flat_feasible", labels)
+    assert set(np.unique(y)) == {0.0, 1.0} and int(np.sum(y == 0.0)) == 40
+    models = sm.LearnedSpeedModels.load(cli_models)
+    assert models.flat_feasible(0.5, math.radians(90), 0.3) < 0.5
+    assert models.flat_feasible(0.5, math.radians(90), 1.0) > 0.5
+    assert models.flat_feasible(0.5, math.radians(15), 0.3) > 0.5
+    assert models.flat_feasible(0.5, math.radians(90), 0.1) < 0.5  # clamped to the 0.3 edge
+    meta = models.networks["flat_feasible"].metadata
+    assert meta["metrics"]["false_positives"] + meta["metrics"]["false_negatives"] <= 2
+
+
 def _unsafe_share(name: str, labels: train.Labels, weight: float) -> float:
     t = train.train_network(
         name, labels, train.TrainSettings(steps=STEPS, unsafe_error_weight=weight)
@@ -160,7 +175,9 @@ def test_evaluate_reports_the_issue_keys(
     assert report["labels_match_training"] is True
     n = report["traversability_rows"]
     assert 0 <= report["traversability_fp"] + report["traversability_fn"] <= n
-    assert read_json(tmp_path / "evaluation.json")["flat_rows"] == report["flat_rows"] == 360
+    assert read_json(tmp_path / "evaluation.json")["flat_rows"] == report["flat_rows"] == 420
+    assert report["flat_rows_measured_zero"] == 40  # delta 0.3 m, turns of 60-165 deg
+    assert 0.0 <= report["flat_feasible_cv_error"] <= 1.0
     for fig in report["figures"]:
         assert Path(fig).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

@@ -197,7 +197,7 @@ def _wall_footprints(model):
 
 @pytest.mark.parametrize(
     "course_file",
-    [EXAMPLE, REGRESSION / "seed1_course_0075.yaml"],
+    [EXAMPLE, REGRESSION.with_name("regression_courses_failing") / "seed1_course_0075.yaml"],
     ids=["example", "hairpin"],
 )
 def test_no_wall_box_reaches_into_the_corridor(course_file):

@@ -7,6 +7,7 @@
 - uphill_max (beyond the paper): as downhill, against the climbs' measured max safe speed;
 - traversability: false positives and negatives on the training points (section V-C-2: the
   paper had one of each over 161 points) and the error share under k-fold cross-validation;
+- flat_feasible (beyond the paper): the same, against whether any tested speed was safe;
 - figures: Fig. 7 (traversability, data vs prediction) and Fig. 8 (noisy predictions, raw
   and adjusted, against the data).
 """
@@ -35,7 +36,7 @@ _TOL_MPS = 1e-6
 class EvaluateSettings:
     """How an evaluation is run."""
 
-    cv_folds: int = 5  # k of the k-fold cross-validation of traversability
+    cv_folds: int = 5  # k of the k-fold cross-validation of the two classifiers
     seed: int = 0  # seeds the noise of the K-sample predictions and the fold split
     uncertainty: sm.UncertaintySettings = sm.UncertaintySettings()
 
@@ -112,15 +113,37 @@ def speed_check(
 def traversable_prob(
     net: sm.Network, x_raw: np.ndarray, k: int, rng: np.random.Generator
 ) -> np.ndarray:
-    """Returns the mean probability over K noisy copies per row, as `ramp_traversable` does."""
+    """Returns the mean probability over K noisy copies per row, as `ramp_traversable` (and
+    `flat_feasible`) do."""
     return net.samples(x_raw, k, rng).mean(axis=1)
 
 
-def cross_validate_traversability(
-    labels: train.Labels, train_settings: train.TrainSettings, settings: EvaluateSettings
+def classifier_check(
+    net: sm.Network, name: str, labels: train.Labels, settings: EvaluateSettings
+) -> tuple[dict[str, Any], np.ndarray, np.ndarray, np.ndarray]:
+    """Returns a classifier's false positives/negatives on its label rows (K-sample mean
+    probability >= 0.5 as positive), with its raw inputs, truth and prediction."""
+    x_raw, y = train.network_data(name, labels)
+    rng = np.random.default_rng([settings.seed, sm.NETWORK_NAMES.index(name)])
+    pred = traversable_prob(net, x_raw, settings.uncertainty.samples, rng) >= 0.5
+    truth = y >= 0.5
+    report = {
+        f"{name}_rows": int(len(y)),
+        f"{name}_fp": int(np.sum(pred & ~truth)),
+        f"{name}_fn": int(np.sum(~pred & truth)),
+    }
+    return report, x_raw, truth, pred
+
+
+def cross_validate_classifier(
+    name: str,
+    labels: train.Labels,
+    train_settings: train.TrainSettings,
+    settings: EvaluateSettings,
 ) -> dict[str, Any]:
-    """Returns k-fold CV errors of the traversability network (retrained per fold)."""
-    x_raw, y = train.network_data("traversability", labels)
+    """Returns k-fold CV errors of a classifier network (traversability, or flat_feasible;
+    retrained per fold), keyed `{name}_cv_*`."""
+    x_raw, y = train.network_data(name, labels)
     n = len(y)
     folds = np.array_split(
         np.random.default_rng(settings.seed).permutation(n), min(settings.cv_folds, n)
@@ -130,19 +153,17 @@ def cross_validate_traversability(
     for i, held in enumerate(folds):
         mask = np.ones(n, bool)
         mask[held] = False
-        net, _, _, _ = train.fit_rows(
-            "traversability", x_raw, y, train_settings, labels, mask, fold=i + 1
-        )
+        net, _, _, _ = train.fit_rows(name, x_raw, y, train_settings, labels, mask, fold=i + 1)
         predicted[held] = (
             traversable_prob(net, x_raw[held], settings.uncertainty.samples, rng) >= 0.5
         )
     truth = y >= 0.5
     errors = predicted != truth
     return {
-        "traversability_cv_folds": len(folds),
-        "traversability_cv_fp": int(np.sum(predicted & ~truth)),
-        "traversability_cv_fn": int(np.sum(~predicted & truth)),
-        "traversability_cv_error": _share(errors),
+        f"{name}_cv_folds": len(folds),
+        f"{name}_cv_fp": int(np.sum(predicted & ~truth)),
+        f"{name}_cv_fn": int(np.sum(~predicted & truth)),
+        f"{name}_cv_error": _share(errors),
     }
 
 
@@ -181,16 +202,14 @@ def evaluate(
     report["flat_rows_measured_zero"] = int(np.sum(checks["flat"].measured_mps <= 0.0))
 
     trav = models.networks["traversability"]
-    x_raw, y = train.network_data("traversability", labels)
-    rng = np.random.default_rng([settings.seed, sm.NETWORK_NAMES.index("traversability")])
-    prob = traversable_prob(trav, x_raw, settings.uncertainty.samples, rng)
-    pred, truth = prob >= 0.5, y >= 0.5
-    report |= {
-        "traversability_rows": int(len(y)),
-        "traversability_fp": int(np.sum(pred & ~truth)),
-        "traversability_fn": int(np.sum(~pred & truth)),
-    }
-    report |= cross_validate_traversability(labels, _train_settings_of(trav), settings)
+    trav_report, x_raw, truth, pred = classifier_check(trav, "traversability", labels, settings)
+    report |= trav_report
+    report |= cross_validate_classifier(
+        "traversability", labels, _train_settings_of(trav), settings
+    )
+    feas = models.networks["flat_feasible"]
+    report |= classifier_check(feas, "flat_feasible", labels, settings)[0]
+    report |= cross_validate_classifier("flat_feasible", labels, _train_settings_of(feas), settings)
     report["targets"] = {
         "flat_unsafe_adjusted_max": 0.02,
         "downhill_unsafe_adjusted_max": 0.02,

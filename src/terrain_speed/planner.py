@@ -444,6 +444,7 @@ class TurnCurve(NamedTuple):
     mean_mps: np.ndarray
     std_mps: np.ndarray
     vouched: np.ndarray  # bool: some trial vouches for the speed (none sharper once not)
+    feasible: np.ndarray  # flat_feasible's probability that some speed is safe (as asked)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -654,7 +655,7 @@ class AdaptivePlanner:
             cached = self._turn_curve(mu)
             if cached is None:
                 return self._fallback(obs, "flat prediction not finite on the turn-speed grid")
-            grid, curve, means, stds, _ = cached
+            grid, curve, means, stds = cached[:4]
             flat, kb = braking_envelope(
                 theta_pts, path.s_m[i:j] - s, grid, curve, decel, p.envelope_reach_m
             )
@@ -907,11 +908,16 @@ class AdaptivePlanner:
 
     def _sense_unvouched(self, k: int) -> list[UnvouchedStretch]:
         """Returns the stretches of path k that lead into a turn no trial vouches for at any
-        speed (`SpeedPrediction.vouched`), in order along the path.
+        speed (`TurnCurve.vouched`), in order along the path.
 
-        Beyond the paper: below the trained mu the flat speed is extrapolated (x sqrt(mu /
-        mu_min)) and floored at the slowest trained speed; a turn whose extrapolated speed is
-        below that floor is refused like an untraversable ramp, at sensing range. The turn at
+        Beyond the paper, two cases. Below the trained mu the flat speed is extrapolated (x
+        sqrt(mu / mu_min)) and floored at the slowest trained speed; a turn whose extrapolated
+        speed is below that floor is unvouched. And where `flat_feasible` says no tested speed
+        kept such a turn within delta (narrow corridors: pure pursuit cuts a 90 degree corner
+        by ~0.43 m at 0.2 m/s), the turn is unvouched: creeping through it at the floor left a
+        0.38 m corridor by 0.46 m and flipped the vehicle off raised ground (wide random
+        course seed 104 no. 197). Either is refused like an untraversable ramp, at sensing
+        range. The turn at
         a point is the largest heading change within the distance a vehicle creeping at the
         slowest speed needs to answer for (the envelope's reach plus its braking distance at
         the lowest mu there), not within Table I's look-ahead: below the trained mu that is
@@ -927,8 +933,8 @@ class AdaptivePlanner:
         n = len(path)
         stretches: list[UnvouchedStretch] = []
         # Only points a little before a mu where some turn can be unvouched need a look (the
-        # sharpest turn's prediction says whether any can; on most courses none can).
-        probe = self._probe_sharpest_turn(mus)
+        # cumulative turn curve says whether any can; on most courses none can).
+        probe = self._probe_any_turn(mus)
         low = np.flatnonzero(~np.array([probe.get(float(m), True) for m in mus]))
         if low.size == 0:
             return stretches
@@ -964,7 +970,15 @@ class AdaptivePlanner:
             if j == last + 1 and stretches:
                 stretches[-1] = dataclasses.replace(stretches[-1], s_end_m=s_j)
             else:
-                note = self.models.flat_max_speed(mu, theta, self._delta_flat_m).note
+                first = int(np.argmin(vouched))  # the gentlest unvouched turn on the grid
+                if cached.feasible[first] < 0.5:
+                    note = (
+                        f"flat_feasible p={cached.feasible[first]:.2f}: no tested speed kept "
+                        f"a {math.degrees(grid[first]):.0f} deg turn within "
+                        f"{self._delta_flat_m:.2f} m on mu {mu:g}"
+                    )
+                else:
+                    note = self.models.flat_max_speed(mu, theta, self._delta_flat_m).note
                 stretches.append(
                     UnvouchedStretch(
                         s_j,
@@ -978,6 +992,17 @@ class AdaptivePlanner:
         for st in stretches:
             self._events.append(f"path {self._name(k)} {st.label} {st.detail}: {st.note}")
         return stretches
+
+    def _probe_any_turn(self, mus: np.ndarray) -> dict[float, bool]:
+        """Returns, per distinct finite positive mu, whether every turn is vouched for there
+        (the last entry of the cumulative `TurnCurve.vouched`; a broken model: True, the
+        runtime falls back)."""
+        out: dict[float, bool] = {}
+        for mu in np.unique(mus):
+            if math.isfinite(mu) and mu > 0.0:
+                curve = self._turn_curve(float(mu))
+                out[float(mu)] = True if curve is None else bool(curve.vouched[-1])
+        return out
 
     def _probe_sharpest_turn(self, mus: np.ndarray) -> dict[float, bool]:
         """Returns, per distinct finite positive mu, whether the flat model vouches for a
@@ -1053,7 +1078,10 @@ class AdaptivePlanner:
         """Returns the flat network's `TurnCurve` at (mu, delta), evaluated once per mu and
         cached; the speed is made non-increasing in
         theta (a sharper turn never allows more) and is clipped to [0, top speed]; a turn is
-        vouched for if most of its repeats were, and none sharper than an unvouched one is."""
+        vouched for if most of its repeats were and `flat_feasible` says some speed is safe
+        there, and none sharper than an unvouched one is (the trials find 150-165 degree
+        turns feasible at delta 0.25 m where 90 degrees is not: cutting a hairpin passes
+        near its other leg; a path's heading change over a window is not such a hairpin)."""
         curve = self._curves.get(mu)
         if curve is None:
             step = self.params.envelope_theta_step_rad
@@ -1068,12 +1096,18 @@ class AdaptivePlanner:
                 return None  # a broken model: the caller falls back (not cached: asked again)
             value = np.minimum.accumulate(np.clip(value, 0.0, self.params.top_speed_mps))
             vouched = np.array([np.mean([q.vouched for q in row]) >= 0.5 for row in preds])
+            feasible = np.array(
+                [self.models.flat_feasible(mu, float(t), self._delta_flat_m) for t in grid]
+            )
+            if not np.all(np.isfinite(feasible)):
+                return None
             curve = TurnCurve(
                 grid,
                 value,
                 np.array([np.mean([q.mean_mps for q in row]) for row in preds]),
                 np.array([np.mean([q.std_mps for q in row]) for row in preds]),
-                np.logical_and.accumulate(vouched),
+                np.logical_and.accumulate(vouched & (feasible >= 0.5)),
+                feasible,
             )
             self._curves[mu] = curve
         return curve

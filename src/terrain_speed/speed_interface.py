@@ -43,6 +43,10 @@ class SpeedModels(Protocol):
         """Returns the maximum safe speed for a turn of `turn_rad` on `mu` within `delta_m`."""
         ...
 
+    def flat_feasible(self, mu: float, turn_rad: float, delta_m: float) -> float:
+        """Returns the probability that some speed keeps the turn within `delta_m` (< 0.5: none)."""
+        ...
+
     def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
         """Returns the probability that the ramp can be crossed at some speed (< 0.5: no)."""
         ...

@@ -1,11 +1,12 @@
 """The learned speed models at run time: model files, numpy inference, K-sample uncertainty.
 
-Five small networks (sections V-B-2, V-C-2, V-C-3; `uphill_max` goes beyond the paper), each a
-single tanh hidden layer:
+Six small networks (sections V-B-2, V-C-2, V-C-3; `uphill_max` and `flat_feasible` go beyond
+the paper), each a single tanh hidden layer:
 
 | network        | inputs (raw units)                  | output                              |
 |----------------|-------------------------------------|-------------------------------------|
 | flat           | mu, turn_rad, delta_m               | max safe speed, m/s, in [lo, hi]    |
+| flat_feasible  | mu, turn_rad, delta_m               | probability some speed is safe      |
 | traversability | length_m, angle_rad (signed), mu    | probability the ramp can be crossed |
 | downhill       | mu, angle_rad (magnitude), length_m | max safe speed down the ramp, m/s   |
 | uphill         | mu, angle_rad (magnitude), length_m | min safe speed up the ramp, m/s     |
@@ -14,6 +15,10 @@ single tanh hidden layer:
 `uphill_max` exists because the measured ramp labels show that steep climbs have an upper safe
 speed too (1 m at +0.6 rad on mu = 1: safe 0.1-1.6 m/s, flips from 1.7 m/s), which the paper's
 speed decision block, raising speed only to the uphill minimum, does not guard against.
+`flat_feasible` exists because in narrow corridors no tested speed is safe (pure pursuit cuts a
+90 degree corner by ~0.43 m even at 0.2 m/s), and the flat network's output floor, the slowest
+speed, cannot say so: where its K-sample mean probability is below 0.5 the flat prediction is
+`vouched=False`, and the planner refuses the turn as it refuses an untraversable ramp.
 
 Features: mu enters as log10(mu) (friction spans 0.009..1, two decades, and the safe speed
 changes most at the slippery end); the flat network's delta too (0.25..4 m: the safe speed
@@ -48,8 +53,9 @@ from terrain_speed.artifacts import ProblemError, sha256_file, write_atomic
 from terrain_speed.speed_interface import SpeedPrediction
 
 # 2: the model set gained `uphill_max` (version 1 sets have four networks; retrain them).
-FORMAT_VERSION = 2
-NETWORK_NAMES = ("flat", "traversability", "downhill", "uphill", "uphill_max")
+# 3: the model set gained `flat_feasible` (version 2 sets have five networks).
+FORMAT_VERSION = 3
+NETWORK_NAMES = ("flat", "traversability", "downhill", "uphill", "uphill_max", "flat_feasible")
 # The inputs each network must take, in order (a model file with others is rejected).
 NETWORK_INPUTS: dict[str, tuple[str, ...]] = {
     "flat": ("mu", "turn_rad", "delta_m"),
@@ -57,6 +63,7 @@ NETWORK_INPUTS: dict[str, tuple[str, ...]] = {
     "downhill": ("mu", "angle_rad", "length_m"),
     "uphill": ("mu", "angle_rad", "length_m"),
     "uphill_max": ("mu", "angle_rad", "length_m"),
+    "flat_feasible": ("mu", "turn_rad", "delta_m"),
 }
 # Feature transforms per input (mu in log space: it spans two decades); the fast path needs them.
 NETWORK_TRANSFORMS: dict[str, tuple[str, ...]] = {
@@ -65,6 +72,7 @@ NETWORK_TRANSFORMS: dict[str, tuple[str, ...]] = {
     "downhill": ("log10", "abs", "identity"),
     "uphill": ("log10", "abs", "identity"),
     "uphill_max": ("log10", "abs", "identity"),
+    "flat_feasible": ("log10", "identity", "log10"),
 }
 # The trained box each network must record (raw units; "angle_rad_abs" is |angle_rad|).
 NETWORK_DOMAIN_KEYS: dict[str, tuple[str, ...]] = {
@@ -73,6 +81,7 @@ NETWORK_DOMAIN_KEYS: dict[str, tuple[str, ...]] = {
     "downhill": ("mu", "angle_rad_abs", "length_m"),
     "uphill": ("mu", "angle_rad_abs", "length_m"),
     "uphill_max": ("mu", "angle_rad_abs", "length_m"),
+    "flat_feasible": ("mu", "turn_rad", "delta_m"),
 }
 OUTPUTS = ("speed", "probability")
 WEIGHT_NAMES = ("w1", "b1", "w2", "b2")
@@ -531,11 +540,14 @@ def _check_set_version(models_dir: Path) -> None:
         version = json.loads(flat.read_text()).get("format_version")
     except (json.JSONDecodeError, UnicodeDecodeError, AttributeError):
         return  # the per-file checks report the corrupt file
-    if version == 1:
+    older = {
+        1: "a four-network set without uphill_max and flat_feasible",
+        2: "a five-network set without flat_feasible",
+    }
+    if version in older:
         raise ModelFileError(
-            f"{models_dir}: format_version: 1 (a four-network set without uphill_max); this "
-            f"code reads {FORMAT_VERSION}: retrain with `terrain-speed train LABELS_DIR --out "
-            f"{models_dir}`"
+            f"{models_dir}: format_version: {version} ({older[version]}); this code reads "
+            f"{FORMAT_VERSION}: retrain with `terrain-speed train LABELS_DIR --out {models_dir}`"
         )
 
 
@@ -546,7 +558,7 @@ def _check_finite(where: str, **values: float) -> None:
 
 
 class LearnedSpeedModels:
-    """The five networks and the look-ahead table behind the `SpeedModels` protocol.
+    """The six networks and the look-ahead table behind the `SpeedModels` protocol.
 
     Out-of-domain rule (inputs outside the box the network was trained on, per input):
     - on the easier side (more friction, a gentler turn, more allowed deviation, a shorter or
@@ -588,6 +600,8 @@ class LearnedSpeedModels:
         self._samplers = {n: _Sampler(self.networks[n], k, self.rngs[n]) for n in NETWORK_NAMES}
         flat = self.networks["flat"]
         self._flat_box = (flat.domain["mu"], flat.domain["turn_rad"], flat.domain["delta_m"])
+        feas = self.networks["flat_feasible"].domain
+        self._feasible_box = (feas["mu"], feas["turn_rad"], feas["delta_m"])
         self._flat_lo, self._flat_hi = flat.output_lo, flat.output_hi
         self._multiple = self.settings.std_multiple
 
@@ -603,7 +617,7 @@ class LearnedSpeedModels:
     def load(
         cls, models_dir: Path | None = None, settings: UncertaintySettings | None = None
     ) -> LearnedSpeedModels:
-        """Loads and cross-checks the five model files and the look-ahead table of a directory."""
+        """Loads and cross-checks the six model files and the look-ahead table of a directory."""
         models_dir = Path(models_dir) if models_dir is not None else DEFAULT_MODELS_DIR
         if not models_dir.is_dir():
             raise ModelFileError(f"{models_dir}: (directory): no such directory")
@@ -679,6 +693,24 @@ class LearnedSpeedModels:
         if notes:
             return SpeedPrediction(value, mean, std, False, "; ".join(notes), vouched)
         return SpeedPrediction(value, mean, std)
+
+    def flat_feasible(self, mu: float, turn_rad: float, delta_m: float) -> float:
+        """Returns the mean over K noisy copies of the probability that some tested speed
+        keeps a turn of `turn_rad` on `mu` within `delta_m` (beyond the paper).
+
+        Inputs outside the trained box are clamped to it: on the easier side the edge is the
+        harder case; on the harder side (mu, turn or delta beyond it) `flat_max_speed` already
+        gives the slowest speed or refuses it, and an infeasible edge stays infeasible beyond.
+        """
+        _check_finite("flat_feasible", mu=mu, turn_rad=turn_rad, delta_m=delta_m)
+        if mu <= 0 or delta_m <= 0:
+            raise ValueError(f"flat_feasible: mu={mu}, delta_m={delta_m}: must be > 0")
+        (mu_lo, mu_hi), (turn_lo, turn_hi), (delta_lo, delta_hi) = self._feasible_box
+        mu = min(max(mu, mu_lo), mu_hi)
+        turn = min(max(abs(turn_rad), turn_lo), turn_hi)
+        delta_m = min(max(delta_m, delta_lo), delta_hi)
+        sampler = self._samplers["flat_feasible"]
+        return sampler.mean_std(math.log10(mu), turn, math.log10(delta_m))[0]
 
     def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
         """Returns the mean over K noisy copies of the traversability probability (V-C-2)."""

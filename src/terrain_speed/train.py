@@ -1,12 +1,13 @@
-"""Training the five speed networks with JAX + Optax + Equinox (sections V-B-2, V-C-2/3, V-D).
+"""Training the six speed networks with JAX + Optax + Equinox (sections V-B-2, V-C-2/3, V-D).
 
 Each network is one tanh hidden layer, trained full-batch with Adam on a cosine schedule.
 Gaussian noise of `input_noise_std` (standardised feature units) is added to the inputs at
 every step (section V-D), as it is at prediction time. The speed networks squash their output
 into their speed range with a scaled sigmoid and learn with an asymmetric MSE: a squared error
 on the unsafe side (over-prediction for flat and downhill, under-prediction for uphill) counts
-`unsafe_error_weight` times. `uphill_max` (the climb's upper bound) goes beyond the
-paper. Traversability learns with binary cross-entropy.
+`unsafe_error_weight` times. `uphill_max` (the climb's upper bound) and `flat_feasible`
+(whether any tested speed keeps a turn within delta) go beyond the paper. The two classifiers,
+traversability and flat_feasible, learn with binary cross-entropy.
 
 Deterministic: one PRNG key per network from (seed, network name) drives the initial weights
 and the noise, so the same labels and seed give bit-identical model files.
@@ -69,6 +70,15 @@ SPECS: dict[str, NetworkSpec] = {
     # 24 hidden units (the paper's 5 fitted its 0.4-0.6 rad grid): over the seed grid's
     # 0.1-0.9 rad, 0.5-4.5 m, mu 0.05-1 box 5 units misjudged 4.4 % of the training ramps,
     # 24 units 0.2 % (5-fold CV: 5.0 % vs 4.1 %; before the 0.2 and 0.3 m lengths; docs/models.md).
+    # Beyond the paper: whether any tested speed gets through the turn within delta. Pure
+    # pursuit cuts a 90 degree corner by ~0.43 m even at 0.2 m/s, so 102 of the 756 flat
+    # labels are 0.0 (turns of 45-150 deg at delta 0.25-0.4 m); the flat network, whose
+    # output floor is the slowest speed, cannot say "none" (docs/models.md). 24 units, as
+    # traversability: 5-fold CV 1.7 % (10 units 2.1 %; noise 0.1 instead of 0.02: 2.2 %).
+    "flat_feasible": NetworkSpec(
+        "flat_feasible", "feasible", ("1", "rad", "m"), 24, "probability", (0.0, 1.0), "none",
+        "probability that some tested speed keeps the turn within delta (beyond the paper)",
+    ),
     "traversability": NetworkSpec(
         "traversability", "traversable", ("m", "rad", "1"), 24, "probability", (0.0, 1.0), "none",
         "probability the ramp can be crossed at some tested speed (section V-C-2)",
@@ -108,7 +118,7 @@ def sigmoid_range(spec: NetworkSpec) -> tuple[float, float]:
 
 @dataclasses.dataclass(frozen=True)
 class TrainSettings:
-    """Training settings shared by the five networks (saved in every model file)."""
+    """Training settings shared by the six networks (saved in every model file)."""
 
     seed: int = 0
     steps: int = 4000  # full-batch Adam steps per network
@@ -122,6 +132,9 @@ class TrainSettings:
     # traversable points among failures), and noise that blurs it costs cross-validated
     # accuracy; 0.02 was chosen by 5-fold CV on the seed labels (0.1 gave ~5% errors, 0.02 ~2-3%).
     traversability_noise_std: float = 0.02
+    # flat_feasible's noise: as traversability's, a sharp boundary (chosen by 5-fold CV on the
+    # seed labels: 0.02 gave 1.7 % errors, 0.1 gave 2.2 %).
+    feasibility_noise_std: float = 0.02
     # Asymmetric MSE: a squared error on the unsafe side (over-predicting a max speed,
     # under-predicting a min speed) counts this many times one on the safe side (section V-B-2).
     unsafe_error_weight: float = 10.0
@@ -130,7 +143,8 @@ class TrainSettings:
         if (
             self.steps < 1
             or self.learning_rate <= 0
-            or min(self.input_noise_std, self.traversability_noise_std) < 0
+            or min(self.input_noise_std, self.traversability_noise_std, self.feasibility_noise_std)
+            < 0
         ):
             raise ValueError("steps >= 1, learning_rate > 0 and noise stds >= 0 are required")
         if self.unsafe_error_weight < 1:
@@ -138,7 +152,11 @@ class TrainSettings:
 
     def noise_std(self, name: str) -> float:
         """Returns the input noise of network `name`, standardised units."""
-        return self.traversability_noise_std if name == "traversability" else self.input_noise_std
+        if name == "traversability":
+            return self.traversability_noise_std
+        if name == "flat_feasible":
+            return self.feasibility_noise_std
+        return self.input_noise_std
 
 
 @dataclasses.dataclass(frozen=True)
@@ -213,6 +231,10 @@ def network_data(name: str, labels: Labels) -> tuple[np.ndarray, np.ndarray]:
         # the network can get; evaluation still counts it against the measured 0.0.
         y = np.clip(t["max_safe_speed_mps"], *spec.output_range_mps)
         return x.astype(np.float64), y.astype(np.float64)
+    if name == "flat_feasible":
+        t = labels.flat
+        x = np.stack([t["mu"], t["turn_rad"], t["delta_m"]], axis=1)
+        return x.astype(np.float64), (t["max_safe_speed_mps"] > 0.0).astype(np.float64)
     r = labels.ramp
     if name == "traversability":
         x = np.stack([r["length_m"], r["angle_rad"], r["mu"]], axis=1)
@@ -240,9 +262,9 @@ def domain_of(name: str, x_raw: np.ndarray) -> dict[str, list[float]]:
 
 def grid_of(name: str, x_raw: np.ndarray) -> dict[str, list[float]]:
     """Returns the label grid of a ramp network's raw inputs, as the network is queried
-    (the bound networks take |angle_rad|), for the corner guard; flat: none (its inputs are
-    queried as they come)."""
-    if name == "flat":
+    (the bound networks take |angle_rad|), for the corner guard; flat and flat_feasible: none
+    (their inputs are queried as they come)."""
+    if name in ("flat", "flat_feasible"):
         return {}
     out: dict[str, list[float]] = {}
     for i, key in enumerate(sm.NETWORK_INPUTS[name]):
@@ -501,7 +523,7 @@ def train_network(name: str, labels: Labels, settings: TrainSettings) -> Trained
 def train_all(
     labels_dir: Path, models_dir: Path, settings: TrainSettings | None = None
 ) -> dict[str, TrainedNetwork]:
-    """Trains the five networks on a labels directory and writes the model set to `models_dir`."""
+    """Trains the six networks on a labels directory and writes the model set to `models_dir`."""
     settings = settings or TrainSettings()
     labels = load_labels(labels_dir)
     trained = {name: train_network(name, labels, settings) for name in sm.NETWORK_NAMES}
@@ -525,16 +547,19 @@ def write_synthetic_labels(out_dir: Path, seed: int = 0) -> Path:
     for turn_deg in range(0, 166, 15):
         turn = math.radians(turn_deg)
         for mu in (1.0, 0.5, 0.09, 0.05, 0.009):
-            for delta in (0.5, 1.0, 1.5, 2.0, 3.0, 4.0):
+            for delta in (0.3, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0):
                 grip = math.sqrt(mu)
                 v = 0.2 + 1.8 * math.exp(-2.0 * turn * (1.05 - grip) / (0.5 + delta / 2))
                 v = math.floor((v + rng.uniform(-0.1, 0.1)) / 0.2 + 1e-9) * 0.2
+                v = round(min(max(v, 0.2), 2.0), 1)
+                if delta < 0.4 and turn_deg >= 60:
+                    v = 0.0  # pure pursuit's corner cut alone exceeds delta: no speed is safe
                 flat_rows.append(
                     {
                         "turn_rad": turn,
                         "mu": mu,
                         "delta_m": delta,
-                        "max_safe_speed_mps": round(min(max(v, 0.2), 2.0), 1),
+                        "max_safe_speed_mps": v,
                         "n_speeds": 10,
                     }
                 )

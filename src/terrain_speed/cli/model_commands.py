@@ -42,7 +42,7 @@ def train(
     steps: int = typer.Option(4000, "--steps", help="Full-batch Adam steps per network."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
-    """Train the five speed networks (sections V-B-2, V-C-2, V-C-3, + uphill max); write the set."""
+    """Train the six speed networks (sections V-B-2, V-C-2, V-C-3, + uphill max, flat feasible)."""
     with _model_errors():
         from terrain_speed.train import TrainSettings, train_all
 

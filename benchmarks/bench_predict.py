@@ -6,7 +6,7 @@
     for one adjusted prediction. A descent's traversability and downhill maximum between grid
     points also run the corner guard (docs/models.md): the query and up to 8 grid points
     around it, batched; those rows are timed apart (the planner asks once per ramp).
-(b) Wall time of training all five networks (`train.train_all`, JIT compilation included,
+(b) Wall time of training all six networks (`train.train_all`, JIT compilation included,
     fresh process) on a labels directory. Target: <= 60 s.
 
     .venv/bin/python benchmarks/bench_predict.py [--labels out/data/seed/labels]
@@ -67,6 +67,7 @@ def bench_predict() -> dict[str, float]:
     ]
     out = {
         "flat_max_speed": median_call_us(m.flat_max_speed, flat),
+        "flat_feasible": median_call_us(m.flat_feasible, flat),
         "downhill_max_speed (grid point)": median_call_us(m.downhill_max_speed, on_grid),
         "uphill_min_speed": median_call_us(m.uphill_min_speed, ramp),
         "uphill_max_speed": median_call_us(m.uphill_max_speed, ramp),
@@ -79,7 +80,7 @@ def bench_predict() -> dict[str, float]:
 
 
 def bench_train(labels_dir: Path | None) -> tuple[float, str]:
-    """Returns (wall seconds to train all five networks, which labels)."""
+    """Returns (wall seconds to train all six networks, which labels)."""
     from terrain_speed import train  # imports JAX: after the numpy-only part
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -108,7 +109,7 @@ def main() -> None:
         return
     wall_s, which = bench_train(args.labels)
     verdict = "ok" if wall_s <= TARGET_TRAIN_S else "OVER TARGET"
-    print(f"(b) training all five networks on {which}: {wall_s:.1f} s (JIT included)")
+    print(f"(b) training all six networks on {which}: {wall_s:.1f} s (JIT included)")
     print(f"    target <= {TARGET_TRAIN_S:g} s  {verdict}")
 
 

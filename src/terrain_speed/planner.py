@@ -101,6 +101,8 @@ class PlannerParams:
     # onto the path switched to.
     sensing_range_m: float = 20.0
     traversable_probability: float = 0.5  # below: not traversable (section V-C-2)
+    # Below: no tested speed keeps the turn within delta (flat_feasible; the turn is unvouched).
+    feasible_probability: float = 0.5
     # The ramp bound holds until the whole vehicle is off the ramp: half the wheelbase plus a
     # wheel radius (0.131 + 0.098 m) past the ramp's end.
     ramp_exit_margin_m: float = 0.23
@@ -971,7 +973,7 @@ class AdaptivePlanner:
                 stretches[-1] = dataclasses.replace(stretches[-1], s_end_m=s_j)
             else:
                 first = int(np.argmin(vouched))  # the gentlest unvouched turn on the grid
-                if cached.feasible[first] < 0.5:
+                if cached.feasible[first] < p.feasible_probability:
                     note = (
                         f"flat_feasible p={cached.feasible[first]:.2f}: no tested speed kept "
                         f"a {math.degrees(grid[first]):.0f} deg turn within "
@@ -1106,7 +1108,7 @@ class AdaptivePlanner:
                 value,
                 np.array([np.mean([q.mean_mps for q in row]) for row in preds]),
                 np.array([np.mean([q.std_mps for q in row]) for row in preds]),
-                np.logical_and.accumulate(vouched & (feasible >= 0.5)),
+                np.logical_and.accumulate(vouched & (feasible >= self.params.feasible_probability)),
                 feasible,
             )
             self._curves[mu] = curve

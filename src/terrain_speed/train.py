@@ -224,17 +224,16 @@ def load_labels(labels_dir: Path) -> Labels:
 def network_data(name: str, labels: Labels) -> tuple[np.ndarray, np.ndarray]:
     """Returns a network's raw inputs (N, 3) in sm.NETWORK_INPUTS order and targets (N,)."""
     spec = SPECS[name]
-    if name == "flat":
+    if name in ("flat", "flat_feasible"):
         t = labels.flat
         x = np.stack([t["mu"], t["turn_rad"], t["delta_m"]], axis=1)
+        if name == "flat_feasible":  # 1: some tested speed was safe
+            return x.astype(np.float64), (t["max_safe_speed_mps"] > 0.0).astype(np.float64)
         # A label of 0.0 (even the slowest speed failed) becomes the output floor: the closest
-        # the network can get; evaluation still counts it against the measured 0.0.
+        # the network can get; evaluation still counts it against the measured 0.0, and
+        # flat_feasible learns it.
         y = np.clip(t["max_safe_speed_mps"], *spec.output_range_mps)
         return x.astype(np.float64), y.astype(np.float64)
-    if name == "flat_feasible":
-        t = labels.flat
-        x = np.stack([t["mu"], t["turn_rad"], t["delta_m"]], axis=1)
-        return x.astype(np.float64), (t["max_safe_speed_mps"] > 0.0).astype(np.float64)
     r = labels.ramp
     if name == "traversability":
         x = np.stack([r["length_m"], r["angle_rad"], r["mu"]], axis=1)

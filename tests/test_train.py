@@ -178,6 +178,8 @@ def test_evaluate_reports_the_issue_keys(
     assert read_json(tmp_path / "evaluation.json")["flat_rows"] == report["flat_rows"] == 420
     assert report["flat_rows_measured_zero"] == 40  # delta 0.3 m, turns of 60-165 deg
     assert 0.0 <= report["flat_feasible_cv_error"] <= 1.0
+    names = {Path(fig).name for fig in report["figures"]}
+    assert {"fig7_traversability.png", "fig_flat_feasible.png"} <= names
     for fig in report["figures"]:
         assert Path(fig).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +29,7 @@ REPORT_FILE = "evaluation.json"
 FIG7_FILE = "fig7_traversability.png"
 FIG8_FLAT_FILE = "fig8_flat.png"
 FIG8_RAMP_FILE = "fig8_ramps.png"
+FIG_FEASIBLE_FILE = "fig_flat_feasible.png"
 # A prediction counts as above (below) a measured speed only beyond float noise of the grid.
 _TOL_MPS = 1e-6
 
@@ -208,7 +210,8 @@ def evaluate(
         "traversability", labels, _train_settings_of(trav), settings
     )
     feas = models.networks["flat_feasible"]
-    report |= classifier_check(feas, "flat_feasible", labels, settings)[0]
+    feas_report, x_f, truth_f, pred_f = classifier_check(feas, "flat_feasible", labels, settings)
+    report |= feas_report
     report |= cross_validate_classifier("flat_feasible", labels, _train_settings_of(feas), settings)
     report["targets"] = {
         "flat_unsafe_adjusted_max": 0.02,
@@ -225,7 +228,7 @@ def evaluate(
     }
     if out_dir is not None:
         out_dir = Path(out_dir)
-        figures = write_figures(out_dir, checks, x_raw, truth, pred)
+        figures = write_figures(out_dir, checks, (x_raw, truth, pred), (x_f, truth_f, pred_f))
         report["figures"] = [str(p) for p in figures]
         write_json(out_dir / REPORT_FILE, report)
     return report
@@ -234,56 +237,97 @@ def evaluate(
 # --- figures ----------------------------------------------------------------------------------
 
 
+Classified = tuple[np.ndarray, np.ndarray, np.ndarray]  # raw inputs (N, 3), truth, prediction
+
+
+def _classifier_figure(
+    path: Path,
+    rows: Classified,
+    panel: tuple[int, str],
+    xy: tuple[int, int],
+    names: tuple[str, str, str, str],
+    title: str,
+    x_scale: float = 1.0,
+    log_y: bool = False,
+) -> None:
+    """Writes data (top) vs prediction (bottom) of a classifier, one column per value of input
+    `panel` (index, label), input columns `xy` on the axes (x times `x_scale`, y on a log axis
+    if `log_y`); `names`: x label, y label, positive, negative."""
+    import matplotlib.pyplot as plt
+
+    x_raw, truth, pred = rows
+    col, label = panel
+    values = sorted(set(x_raw[:, col].tolist()))
+    fig, axes = plt.subplots(
+        2, len(values), figsize=(4 * len(values), 7), squeeze=False, sharex=True, sharey=True
+    )
+    px, py = x_raw[:, xy[0]] * x_scale, x_raw[:, xy[1]]
+    for j, value in enumerate(values):
+        in_panel = np.isclose(x_raw[:, col], value)
+        for i, (flags, what) in enumerate(((truth, "data"), (pred, "prediction"))):
+            ax = axes[i, j]
+            for ok, marker, colour, name in (
+                (True, "o", "tab:green", names[2]),
+                (False, "x", "tab:red", names[3]),
+            ):
+                sel = in_panel & (flags == ok)
+                ax.scatter(px[sel], py[sel], marker=marker, c=colour, label=name)
+            if i == 1:
+                wrong = in_panel & (pred != truth)
+                ax.scatter(
+                    px[wrong], py[wrong], s=180, facecolors="none", edgecolors="k",
+                    label="misclassified",
+                )  # fmt: skip
+            ax.set_title(f"{what}, {label} = {value:g}")
+            ax.set_xlabel(names[0])
+            ax.set_ylabel(names[1])
+            if log_y:
+                ax.set_yscale("log")
+    axes[1, 0].legend(loc="best", fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(_tmp(path), dpi=90, format="png")
+    plt.close(fig)
+    _commit(path)
+
+
 def write_figures(
     out_dir: Path,
     checks: dict[str, SpeedCheck],
-    trav_x: np.ndarray,
-    truth: np.ndarray,
-    pred: np.ndarray,
+    traversability: Classified,
+    feasible: Classified,
 ) -> list[Path]:
-    """Writes the Fig. 7 and Fig. 8 equivalents as PNGs; returns their paths."""
+    """Writes the Fig. 7 and Fig. 8 equivalents and the flat_feasible map as PNGs; returns
+    their paths."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    paths = [out_dir / FIG7_FILE, out_dir / FIG8_FLAT_FILE, out_dir / FIG8_RAMP_FILE]
+    paths = [
+        out_dir / FIG7_FILE,
+        out_dir / FIG8_FLAT_FILE,
+        out_dir / FIG8_RAMP_FILE,
+        out_dir / FIG_FEASIBLE_FILE,
+    ]
 
     # Fig. 7: traversability per mu, data (top) vs prediction (bottom), length x signed angle.
-    mus = sorted(set(trav_x[:, 2].tolist()))
-    fig, axes = plt.subplots(
-        2, len(mus), figsize=(4 * len(mus), 7), squeeze=False, sharex=True, sharey=True
-    )
-    for j, mu in enumerate(mus):
-        rows = np.isclose(trav_x[:, 2], mu)
-        for i, (flags, title) in enumerate(((truth, "data"), (pred, "prediction"))):
-            ax = axes[i, j]
-            for ok, marker, colour, label in (
-                (True, "o", "tab:green", "traversable"),
-                (False, "x", "tab:red", "not"),
-            ):
-                sel = rows & (flags == ok)
-                ax.scatter(trav_x[sel, 0], trav_x[sel, 1], marker=marker, c=colour, label=label)
-            if i == 1:
-                wrong = rows & (pred != truth)
-                ax.scatter(
-                    trav_x[wrong, 0],
-                    trav_x[wrong, 1],
-                    s=180,
-                    facecolors="none",
-                    edgecolors="k",
-                    label="misclassified",
-                )
-            ax.set_title(f"{title}, mu = {mu:g}")
-            ax.set_xlabel("ramp length (m)")
-            ax.set_ylabel("ramp angle (rad)")
-    axes[1, 0].legend(loc="best", fontsize=8)
-    fig.suptitle("Fig. 7 equivalent: ramp traversability, training data vs network")
-    fig.tight_layout()
-    fig.savefig(_tmp(paths[0]), dpi=90, format="png")
-    plt.close(fig)
-    _commit(paths[0])
+    _classifier_figure(
+        paths[0], traversability, (2, "mu"), (0, 1),
+        ("ramp length (m)", "ramp angle (rad)", "traversable", "not"),
+        "Fig. 7 equivalent: ramp traversability, training data vs network",
+    )  # fmt: skip
+    # Beyond the paper: where some tested speed keeps a turn within delta, per delta up to
+    # 0.5 m (above it every turn is feasible on the seed grid), turn x log10 mu.
+    x_f, truth_f, pred_f = feasible
+    narrow = x_f[:, 2] <= 0.5 + 1e-9
+    _classifier_figure(
+        paths[3], (x_f[narrow], truth_f[narrow], pred_f[narrow]), (2, "delta (m)"), (1, 0),
+        ("turn (deg)", "mu", "some speed safe", "none"),
+        "flat_feasible: is any tested speed safe through the turn? training data vs network",
+        x_scale=math.degrees(1.0), log_y=True,
+    )  # fmt: skip
 
     # Fig. 8 (flat): max safe speed vs turn angle per mu for two deltas.
     flat = checks["flat"]

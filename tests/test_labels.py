@@ -56,7 +56,7 @@ def test_safe_band_is_the_longest_run_ties_to_the_faster():
 
 def test_flat_runs_are_judged_at_each_delta():
     row = _flat_row(0.5, 1.0, 1.0, dev=1.2)
-    assert [flat_success(row, d) for d in DELTAS_M] == [False] * 5 + [True] * 4
+    assert [flat_success(row, d) for d in DELTAS_M] == [False] * 9 + [True] * 4
     assert not flat_success(_flat_row(0.5, 1.0, 1.0, dev=0.1, stalled=True), 4.0)
     assert not flat_success(_flat_row(0.5, 1.0, 1.0, dev=0.1, reached=False), 4.0)
     # Deviation grows with speed: the max safe speed shrinks with delta.
@@ -65,14 +65,16 @@ def test_flat_runs_are_judged_at_each_delta():
     table = flat_labels(rows).to_pylist()
     by_delta = {r["delta_m"]: r["max_safe_speed_mps"] for r in table}
     assert by_delta == {
-        **{0.25: 0.0, 0.3: 0.0, 0.4: 0.4, 0.5: 0.4},
+        **{0.05: 0.0, 0.1: 0.0, 0.15: 0.0, 0.2: 0.0, 0.25: 0.0, 0.3: 0.0, 0.4: 0.4, 0.5: 0.4},
         **{1.0: 0.8, 1.5: 1.2, 2.0: 2.0, 3.0: 2.0, 4.0: 2.0},
     }
     assert all(r["n_speeds"] == 6 for r in table)
     assert set(table[0]) == {"turn_rad", "mu", "delta_m", "max_safe_speed_mps", "n_speeds"}
     # Runs made at delta 1 m say nothing about larger deltas (they abort beyond delta + 1).
     small = [{**r, "delta_m": 1.0} for r in rows]
-    assert {r["delta_m"] for r in flat_labels(small).to_pylist()} == {0.25, 0.3, 0.4, 0.5, 1.0}
+    assert {r["delta_m"] for r in flat_labels(small).to_pylist()} == {
+        0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 1.0,
+    }  # fmt: skip
 
 
 def test_ramp_labels_per_length_angle_mu():

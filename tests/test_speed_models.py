@@ -109,6 +109,9 @@ def test_flat_feasible_marks_the_turns_no_tested_speed_kept_within_delta(
         assert models.flat_feasible(mu, math.radians(90), 0.3) < 0.5
         assert models.flat_feasible(mu, math.radians(90), 1.0) > 0.5
         assert models.flat_feasible(mu, 0.0, 0.25) > 0.5
+        # Down to the planner's 0.05 m floor: at 0.1 m a 30 degree bend is cut too far.
+        assert models.flat_feasible(mu, math.radians(30), 0.1) < 0.5
+        assert models.flat_feasible(mu, 0.0, 0.05) > 0.5
     meta = models.networks["flat_feasible"].metadata
     assert meta["metrics"]["false_positives"] == 0  # no infeasible label called feasible
     with pytest.raises(ValueError, match="flat_feasible"):

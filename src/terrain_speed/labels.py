@@ -35,7 +35,12 @@ from terrain_speed.sweep import StoreError, load_sweep, write_table
 # labels there the planner could only treat such a corridor as out of domain and crawl
 # everywhere, straights included. Pure pursuit cuts a 90-degree corner by ~0.43 m even at
 # 0.2 m/s, so many turns have no safe speed at 0.25-0.4 m (label 0.0, see `max_safe_speed`).
-DELTAS_M = (0.25, 0.3, 0.4, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0)
+# Course files allow any delta > 0, and the planner floors the centre's allowance at 0.05 m:
+# 0.05-0.2 m say which bends are feasible there at all (at 0.1 m only up to 15 degrees, at
+# 0.05 m only a straight); they train `flat_feasible`, not the flat speed network
+# (`FLAT_SPEED_MIN_DELTA_M`), which would learn nothing there but its floor.
+DELTAS_M = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0)
+FLAT_SPEED_MIN_DELTA_M = 0.25
 # Table I of the paper: (mu_min, mu_max, look-ahead); mu_max None is unbounded.
 PAPER_TABLE_I = ((0.2, None, 2.5), (0.04, 0.2, 5.0), (0.009, 0.04, 10.0), (0.0, 0.009, 15.0))
 LOOKAHEAD_ROUND_M = 0.5

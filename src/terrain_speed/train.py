@@ -33,7 +33,7 @@ import optax
 
 from terrain_speed import speed_models as sm
 from terrain_speed.artifacts import ProblemError
-from terrain_speed.labels import read_json, write_json
+from terrain_speed.labels import FLAT_SPEED_MIN_DELTA_M, read_json, write_json
 from terrain_speed.sweep import StoreError, read_table, write_table
 from terrain_speed.vehicle import VehicleParams
 
@@ -231,9 +231,11 @@ def network_data(name: str, labels: Labels) -> tuple[np.ndarray, np.ndarray]:
             return x.astype(np.float64), (t["max_safe_speed_mps"] > 0.0).astype(np.float64)
         # A label of 0.0 (even the slowest speed failed) becomes the output floor: the closest
         # the network can get; evaluation still counts it against the measured 0.0, and
-        # flat_feasible learns it.
-        y = np.clip(t["max_safe_speed_mps"], *spec.output_range_mps)
-        return x.astype(np.float64), y.astype(np.float64)
+        # flat_feasible learns it. Below FLAT_SPEED_MIN_DELTA_M nearly every bend is 0.0: only
+        # flat_feasible learns from those rows.
+        keep = t["delta_m"] >= FLAT_SPEED_MIN_DELTA_M - 1e-9
+        y = np.clip(t["max_safe_speed_mps"][keep], *spec.output_range_mps)
+        return x[keep].astype(np.float64), y.astype(np.float64)
     r = labels.ramp
     if name == "traversability":
         x = np.stack([r["length_m"], r["angle_rad"], r["mu"]], axis=1)

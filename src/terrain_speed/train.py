@@ -74,7 +74,8 @@ SPECS: dict[str, NetworkSpec] = {
     # pursuit cuts a 90 degree corner by ~0.43 m even at 0.2 m/s, so 102 of the 756 flat
     # labels are 0.0 (turns of 45-150 deg at delta 0.25-0.4 m); the flat network, whose
     # output floor is the slowest speed, cannot say "none" (docs/models.md). 24 units, as
-    # traversability: 5-fold CV 1.7 % (10 units 2.1 %; noise 0.1 instead of 0.02: 2.2 %).
+    # traversability, chosen on the 756 rows at delta >= 0.25 m: 5-fold CV 1.7 % (10 units
+    # 2.1 %; noise 0.1 instead of 0.02: 2.2 %); on all 1 092 rows (delta from 0.05 m) 2.6 %.
     "flat_feasible": NetworkSpec(
         "flat_feasible", "feasible", ("1", "rad", "m"), 24, "probability", (0.0, 1.0), "none",
         "probability that some tested speed keeps the turn within delta (beyond the paper)",
@@ -133,7 +134,7 @@ class TrainSettings:
     # accuracy; 0.02 was chosen by 5-fold CV on the seed labels (0.1 gave ~5% errors, 0.02 ~2-3%).
     traversability_noise_std: float = 0.02
     # flat_feasible's noise: as traversability's, a sharp boundary (chosen by 5-fold CV on the
-    # seed labels: 0.02 gave 1.7 % errors, 0.1 gave 2.2 %).
+    # seed labels at delta >= 0.25 m: 0.02 gave 1.7 % errors, 0.1 gave 2.2 %).
     feasibility_noise_std: float = 0.02
     # Asymmetric MSE: a squared error on the unsafe side (over-predicting a max speed,
     # under-predicting a min speed) counts this many times one on the safe side (section V-B-2).

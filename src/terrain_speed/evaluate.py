@@ -23,7 +23,7 @@ import numpy as np
 
 from terrain_speed import speed_models as sm
 from terrain_speed import train
-from terrain_speed.labels import FLAT_SPEED_MIN_DELTA_M, write_json
+from terrain_speed.labels import write_json
 
 REPORT_FILE = "evaluation.json"
 FIG7_FILE = "fig7_traversability.png"
@@ -91,9 +91,8 @@ def _measured(name: str, labels: train.Labels) -> tuple[np.ndarray, np.ndarray]:
     """Returns a network's raw inputs and its labels as measured (0.0 kept, not clipped)."""
     x_raw, _ = train.network_data(name, labels)
     if name == "flat":
-        t = labels.flat
-        keep = t["delta_m"] >= FLAT_SPEED_MIN_DELTA_M - 1e-9  # the rows network_data keeps
-        return x_raw, t["max_safe_speed_mps"][keep].astype(np.float64)
+        keep = train.flat_speed_rows(labels)
+        return x_raw, labels.flat["max_safe_speed_mps"][keep].astype(np.float64)
     r = labels.ramp
     sign = train.RAMP_SIGN[name]
     col = train.SPECS[name].target

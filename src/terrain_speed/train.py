@@ -222,6 +222,12 @@ def load_labels(labels_dir: Path) -> Labels:
     )
 
 
+def flat_speed_rows(labels: Labels) -> np.ndarray:
+    """Returns which flat label rows the flat speed network learns from (delta >=
+    FLAT_SPEED_MIN_DELTA_M; below it nearly every bend is 0.0, and only flat_feasible learns)."""
+    return labels.flat["delta_m"] >= FLAT_SPEED_MIN_DELTA_M - 1e-9
+
+
 def network_data(name: str, labels: Labels) -> tuple[np.ndarray, np.ndarray]:
     """Returns a network's raw inputs (N, 3) in sm.NETWORK_INPUTS order and targets (N,)."""
     spec = SPECS[name]
@@ -232,9 +238,8 @@ def network_data(name: str, labels: Labels) -> tuple[np.ndarray, np.ndarray]:
             return x.astype(np.float64), (t["max_safe_speed_mps"] > 0.0).astype(np.float64)
         # A label of 0.0 (even the slowest speed failed) becomes the output floor: the closest
         # the network can get; evaluation still counts it against the measured 0.0, and
-        # flat_feasible learns it. Below FLAT_SPEED_MIN_DELTA_M nearly every bend is 0.0: only
-        # flat_feasible learns from those rows.
-        keep = t["delta_m"] >= FLAT_SPEED_MIN_DELTA_M - 1e-9
+        # flat_feasible learns it.
+        keep = flat_speed_rows(labels)
         y = np.clip(t["max_safe_speed_mps"][keep], *spec.output_range_mps)
         return x[keep].astype(np.float64), y.astype(np.float64)
     r = labels.ramp

@@ -149,17 +149,112 @@ def test_braking_envelope_is_the_least_speed_that_still_brakes_in_time():
     curve = np.array([2.0, 0.2])  # turn speed falls linearly with theta
     theta = np.array([0.0, 0.0, math.pi / 2, math.pi])
     ahead = np.array([0.0, 1.0, 5.0, 9.0])
-    v, k = braking_envelope(theta, ahead, grid, curve, decel_mps2=0.1, margin_m=1.0)
+    v, k = braking_envelope(np.interp(theta, grid, curve), ahead, decel_mps2=0.1, margin_m=1.0)
     allowed = np.sqrt(np.array([2.0, 2.0, 1.1, 0.2]) ** 2 + 2 * 0.1 * np.array([0, 0, 4, 8]))
     # The sharp far turn binds, not the gentler near one: [2, 2, 1.42, 1.28].
     assert k == int(np.argmin(allowed)) == 3 and v == pytest.approx(allowed.min())
     # Within the margin the turn speed itself holds; the current point counts (ahead 0).
-    v_now, k_now = braking_envelope(
-        np.array([math.pi, 0.0]), np.array([0.0, 3.0]), grid, curve, 1.0, 1.0
-    )
+    v_now, k_now = braking_envelope(np.array([0.2, 2.0]), np.array([0.0, 3.0]), 1.0, 1.0)
     assert (v_now, k_now) == (pytest.approx(0.2), 0)
     assert envelope_bound_mps(1.0, 0.5, 2.0, 1.0) == 1.0  # inside the margin: the bound
     assert envelope_bound_mps(1.0, 3.0, 2.0, 1.0) == pytest.approx(math.sqrt(1.0 + 8.0))
+
+
+def test_braking_envelope_with_a_deceleration_per_point_is_the_backward_pass():
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        n = int(rng.integers(2, 60))
+        ahead = np.cumsum(np.r_[0.0, rng.uniform(0.05, 0.5, n - 1)])
+        v_turn = rng.uniform(0.1, 2.0, n)
+        decel = rng.uniform(0.05, 8.0, n)  # from point k to point k + 1
+        # Backward pass: the fastest speed at k that brakes to every later limit in time.
+        v_sq = v_turn**2
+        for k in range(n - 2, -1, -1):
+            v_sq[k] = min(v_sq[k], v_sq[k + 1] + 2.0 * decel[k] * (ahead[k + 1] - ahead[k]))
+        v, k_bind = braking_envelope(v_turn, ahead, decel, margin_m=0.0)
+        assert v == pytest.approx(math.sqrt(v_sq[0]))
+        assert v == pytest.approx(
+            math.sqrt(v_turn[k_bind] ** 2 + 2 * (np.sum(decel[:k_bind] * np.diff(ahead)[:k_bind])))
+        )
+        # One deceleration everywhere: the same as the scalar form, with a margin too.
+        for margin in (0.0, 0.7):
+            same = braking_envelope(v_turn, ahead, np.full(n, 1.3), margin)
+            assert same[0] == pytest.approx(braking_envelope(v_turn, ahead, 1.3, margin)[0])
+
+
+def _grip_then_ice(corner_x: float, ice_from_x: float):  # type: ignore[no-untyped-def]
+    """mu 1 up to `ice_from_x`, mu 0.02 after; a 90 deg corner at `corner_x` (delta 1 m)."""
+    return build_course(
+        parse_course(
+            {
+                "name": "grip_then_ice",
+                "friction": 1.0,
+                "deviation_m": 1.0,
+                "walls": False,
+                "paths": [{"name": "p", "waypoints": [[0, 0], [corner_x, 0], [corner_x, 30]]}],
+                "zones": [
+                    {
+                        "friction": 0.02,
+                        "polygon": [[ice_from_x, -5], [60, -5], [60, 40], [ice_from_x, 40]],
+                    }
+                ],
+            }
+        )
+    )
+
+
+def _envelope_at(course, x: float, friction: str) -> float:  # type: ignore[no-untyped-def]
+    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(envelope_friction=friction))
+    (path,) = _reset(planner, course)
+    planner._previous_mps = planner._target_mps = 2.0
+    return _command_at(planner, path, x, 0.0, 2.0)
+
+
+def test_the_envelope_brakes_on_grip_at_grips_rate_before_ice():
+    # A corner on ice 14 m ahead: "lowest" brakes from here at the ice's rate (its
+    # envelope allows sqrt(v_turn^2 + 2 a_ice (d - reach)) < 2 m/s), "per_point" brakes on
+    # the grip up to the ice at the grip's rate, so it may still drive at the top speed.
+    course = _grip_then_ice(corner_x=24.0, ice_from_x=18.0)
+    p, models = PlannerParams(), AnalyticModels()
+    a_ice = p.brake_safety_factor * models.braking_decel_mps2(0.02)
+    v_ice = models.flat_max_speed(0.02, math.pi / 2, 1.0).value_mps
+    lowest = _envelope_at(course, 10.0, "lowest")
+    assert lowest == pytest.approx(math.sqrt(v_ice**2 + 2 * a_ice * (14.0 - p.envelope_reach_m)))
+    assert lowest < 2.0 == _envelope_at(course, 10.0, "per_point")
+    # On the ice both read the same friction and allow the same.
+    assert _envelope_at(course, 20.0, "per_point") == pytest.approx(
+        _envelope_at(course, 20.0, "lowest")
+    )
+    # At the ice's edge "per_point" allows no more than braking on ice to the corner.
+    edge = _envelope_at(course, 18.0, "per_point")
+    assert edge <= math.sqrt(v_ice**2 + 2 * a_ice * (6.0 - p.envelope_reach_m)) + 1e-9
+
+
+@pytest.mark.parametrize(("ice_after_m", "on_ice"), [(0.5, True), (9.5, True), (12.0, False)])
+def test_a_corner_on_grip_is_taken_at_the_ices_speed_when_ice_follows_it(ice_after_m, on_ice):
+    # Ice within its look-ahead (10 m at mu 0.02 here) after the corner at (10, 0) makes it
+    # a corner on ice: the vehicle leaving it meets the ice before it has settled. Ice 12 m
+    # after it does not (it still binds, later: its points lie a 90 deg heading change away).
+    zone = [[5, ice_after_m], [15, ice_after_m], [15, 40], [5, 40]]
+    course = build_course(
+        parse_course(
+            {
+                "name": "corner_then_ice",
+                "friction": 1.0,
+                "deviation_m": 1.0,
+                "walls": False,
+                "paths": [{"name": "p", "waypoints": [[0, 0], [10, 0], [10, 30]]}],
+                "zones": [{"friction": 0.02, "polygon": zone}],
+            }
+        )
+    )
+    p, models = PlannerParams(), AnalyticModels()
+    v_ice = models.flat_max_speed(0.02, math.pi / 2, 1.0).value_mps
+    planner = AdaptivePlanner(models, p)
+    (path,) = _reset(planner, course)
+    planner._previous_mps = planner._target_mps = 2.0
+    v = _command_at(planner, path, 10.0 - p.envelope_reach_m, 0.0, 2.0)
+    assert (v <= v_ice + 1e-9) is on_ice and v > 0.0, planner.decision_trace()["why"][-1]
 
 
 # --- fallbacks and limits (no physics needed) -----------------------------------------------

@@ -14,8 +14,10 @@ turn scan              reaction rule "table" (the paper's): theta = max |path he
                        models.flat_max_speed(mu, theta, delta), uncertainty-adjusted (V-D).
                        Reaction rule "envelope" (beyond the paper, see `braking_envelope`):
                        every point j ahead within the braking horizon allows
-                       sqrt(v_turn(theta_j)^2 + 2 a_brake (s_j - s - margin)); the flat
-                       speed is the least of them (the current point included)
+                       sqrt(v_turn(theta_j)^2 + 2 W_j), W_j the braking work (a_brake per
+                       stretch, by its mu) up to s_j - margin, v_turn at the lowest mu up
+                       to j and within Table I's look-ahead after it; the flat speed is
+                       the least of them (the current point included)
 alignment check        a higher speed only after |phi_x - psi_tau| < epsilon for n_a ticks
                        (eq. 4; psi_tau: the bearing to the pursuit goal by default); a lower
                        one at once; a vehicle parked lined up at the start passes at once
@@ -127,6 +129,14 @@ class PlannerParams:
     # the planner along a falling command with pursuit steering, and the vehicle's speed
     # lags the command, so it is not assumed to do as well.
     brake_safety_factor: float = 0.7
+    # Which friction the envelope brakes and turns on. "lowest": the lowest mu within the
+    # braking horizon, for every point and the whole way there (the first form). "per_point"
+    # (default, beyond it): each stretch is braked on at the deceleration measured for the
+    # lowest mu under the vehicle's footprint there, and the turn at point j is judged on the
+    # lowest mu from the vehicle to j and on any mu met within its Table I look-ahead past j
+    # (see `_turn_mus`). On grip ahead of an ice zone the first form braked at the ice's
+    # rate from far off and took turns on grip at the ice's speeds.
+    envelope_friction: str = "per_point"
     # Every distance to a turn or ramp is shortened by the pursuit horizon (pure pursuit
     # starts turning that far before a corner, and the flat trials entered their turn at a
     # steady speed) plus this much for the speed's lag behind a falling command. With 0.5 m
@@ -226,6 +236,7 @@ class PlannerParams:
             ("reaction_rule", ("envelope", "table")),
             ("alignment_reference", ("pursuit", "path")),
             ("turn_reference", ("yaw", "yaw_and_path")),
+            ("envelope_friction", ("lowest", "per_point")),
         ):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}: {getattr(self, name)!r} is not one of {allowed}")
@@ -390,23 +401,29 @@ def speed_decision(
 
 
 def braking_envelope(
-    theta_rad: np.ndarray,
-    ahead_m: np.ndarray,
-    theta_grid_rad: np.ndarray,
     turn_speed_mps: np.ndarray,
-    decel_mps2: float,
+    ahead_m: np.ndarray,
+    decel_mps2: float | np.ndarray,
     margin_m: float,
 ) -> tuple[float, int]:
     """Returns (allowed speed now, index of the binding point): the braking envelope.
 
-    Beyond the paper: point j at distance `ahead_m[j]` with turn `theta_rad[j]` (eq. 3 per
-    point) allows sqrt(v_turn(theta_j)^2 + 2 a (ahead_j - margin)) now, the fastest speed
-    from which braking at `decel_mps2` reaches its turn speed by `margin_m` before it;
-    v_turn is interpolated on the cached curve (theta_grid_rad, turn_speed_mps).
+    Beyond the paper: point j at distance `ahead_m[j]` (non-decreasing) with turn speed
+    `turn_speed_mps[j]` (v_turn of its eq. 3 turn) allows sqrt(v_turn_j^2 + 2 W_j) now, the
+    fastest speed from which braking reaches its turn speed by `margin_m` before it, where
+    W_j is the braking work per unit mass over the first ahead_j - margin metres: a (ahead_j
+    - margin) for one deceleration a, or, for one per point (`decel_mps2[k]` from point k to
+    point k + 1), its integral along the points: a backward pass over the points, in closed
+    form (v_k^2 = min(v_turn_k^2, v_{k+1}^2 + 2 a_k ds)).
     """
-    v_turn = np.interp(theta_rad, theta_grid_rad, turn_speed_mps)
     room = np.maximum(ahead_m - margin_m, 0.0)
-    allowed_sq = v_turn * v_turn + (2.0 * decel_mps2) * room
+    if np.ndim(decel_mps2) == 0:
+        work = float(decel_mps2) * room
+    else:
+        decel = np.asarray(decel_mps2, dtype=float)
+        along = np.concatenate(([0.0], np.cumsum(decel[:-1] * np.diff(ahead_m))))
+        work = np.interp(room, ahead_m, along)
+    allowed_sq = turn_speed_mps * turn_speed_mps + 2.0 * work
     k = int(np.argmin(allowed_sq))
     return math.sqrt(float(allowed_sq[k])), k
 
@@ -461,6 +478,22 @@ class UnvouchedStretch:
     note: str  # the prediction's note: which input lay outside the data, and how
 
 
+def _window_min(values: np.ndarray, before: int, after: int) -> np.ndarray:
+    """Returns, at every index i, the least of values[i - before : i + after + 1] (clipped)."""
+    if len(values) == 0:
+        return values
+    padded = np.concatenate((np.full(before, values[0]), values, np.full(after, values[-1])))
+    return np.lib.stride_tricks.sliding_window_view(padded, before + after + 1).min(axis=1)
+
+
+def _run_ends(values: np.ndarray) -> np.ndarray:
+    """Returns, at every index, the last index of the run of equal values holding it."""
+    n = len(values)
+    change = np.flatnonzero(values[1:] != values[:-1])  # a run ends at each of these
+    ends = np.append(change, n - 1)
+    return ends[np.searchsorted(ends, np.arange(n))]
+
+
 def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
@@ -497,13 +530,20 @@ class AdaptivePlanner:
         # mu of the surface at every resampled point: what the on-board sensors report.
         self._mu = [course.friction_at(p.points_m[:, 0], p.points_m[:, 1]) for p in paths]
         self._ramps = [self._sense_ramps(course, k, p) for k, p in enumerate(paths)]
+        self._footprint_points = max(1, math.ceil(VEHICLE_HALF_LENGTH_M / paths[0].spacing_m))
+        self._decel_pts = [self._point_decels(mus) for mus in self._mu]
+        self._decel_ok = [bool(np.all(np.isfinite(a) & (a > 0.0))) for a in self._decel_pts]
+        self._mu_turn_pts = [self._turn_mus(k) for k in range(len(paths))]
+        # Where each run of equal values ends: a tick whose window lies in one run takes the
+        # scalar form (one turn curve, one deceleration), as on a uniform course.
+        self._decel_run_end = [_run_ends(a) for a in self._decel_pts]
+        self._mu_turn_run_end = [_run_ends(a) for a in self._mu_turn_pts]
         self._judged: dict[tuple[int, int], RampJudgement] = {}
         # The envelope's turn-speed curve per mu (the delta is fixed for the course).
         self._curves: dict[float, TurnCurve] = {}
         self._rejected: set[int] = set()
         self._aligned_ticks = 0
         self._first_tick = True
-        self._footprint_points = max(1, math.ceil(VEHICLE_HALF_LENGTH_M / paths[0].spacing_m))
         self._held_ticks = 0
         self._still_ticks = 0
         self._unpin_ticks = 0
@@ -654,14 +694,39 @@ class AdaptivePlanner:
                 theta_pts = np.maximum(
                     theta_pts, np.abs(wrap_angle(path.heading_rad[i:j] - path.heading_rad[i]))
                 )
-            cached = self._turn_curve(mu)
-            if cached is None:
-                return self._fallback(obs, "flat prediction not finite on the turn-speed grid")
-            grid, curve, means, stds = cached[:4]
-            flat, kb = braking_envelope(
-                theta_pts, path.s_m[i:j] - s, grid, curve, decel, p.envelope_reach_m
-            )
+            mu_pts: float | np.ndarray = mu
+            decel_pts: float | np.ndarray = decel
+            if p.envelope_friction == "per_point":
+                ahead_decel = self._decel_pts[path_k][i:j]
+                if not (
+                    self._decel_ok[path_k] or np.all(np.isfinite(ahead_decel) & (ahead_decel > 0.0))
+                ):
+                    return self._fallback(obs, "braking deceleration not usable ahead")
+                one_decel = self._decel_run_end[path_k][i] >= j - 1
+                decel_pts = float(ahead_decel[0]) if one_decel else ahead_decel
+                if self._mu_turn_run_end[path_k][i] < j - 1:
+                    mu_pts = np.minimum.accumulate(self._mu_turn_pts[path_k][i:j])
+                else:
+                    mu_pts = float(self._mu_turn_pts[path_k][i])
+            if isinstance(mu_pts, float):
+                cached = self._turn_curve(mu_pts)
+                if cached is None:
+                    return self._fallback(obs, "flat prediction not finite on the turn-speed grid")
+                v_turn = np.interp(theta_pts, cached.grid_rad, cached.speed_mps)
+            else:
+                v_turn = np.empty(j - i)
+                for mu_k in np.unique(mu_pts):
+                    cached = self._turn_curve(float(mu_k))
+                    if cached is None:
+                        return self._fallback(
+                            obs, "flat prediction not finite on the turn-speed grid"
+                        )
+                    on = mu_pts == mu_k
+                    v_turn[on] = np.interp(theta_pts[on], cached.grid_rad, cached.speed_mps)
+            flat, kb = braking_envelope(v_turn, path.s_m[i:j] - s, decel_pts, p.envelope_reach_m)
             theta = float(theta_pts[kb])
+            mu_turn = mu_pts if isinstance(mu_pts, float) else float(mu_pts[kb])
+            grid, curve, means, stds = self._curves[mu_turn][:4]
             pred = SpeedPrediction(
                 float(np.interp(theta, grid, curve)),
                 float(np.interp(theta, grid, means)),
@@ -679,7 +744,8 @@ class AdaptivePlanner:
                     flat = to_goal
             why_flat = (
                 f"envelope: turn {math.degrees(theta):.0f} deg {path.s_m[i + kb] - s:.1f} m "
-                f"ahead at mu={mu:g} (a={decel:.2f} m/s^2, horizon {horizon:.1f} m)"
+                f"ahead at mu={mu_turn:g} (a={decel:.2f} m/s^2 at mu={mu:g}, "
+                f"horizon {horizon:.1f} m)"
             )
             lookahead = horizon
         else:
@@ -750,6 +816,37 @@ class AdaptivePlanner:
         self._fault_ticks = 0
         self._record(obs, s, mu, lookahead, theta, pred, bound, bound_value, why, v)
         return v, w
+
+    def _point_decels(self, mus: np.ndarray) -> np.ndarray:
+        """Returns the envelope's deceleration at every point of a path: the safety factor
+        times the measured one on the lowest mu under the vehicle's footprint there."""
+        r = self._footprint_points
+        under = _window_min(mus, r, r)
+        rate = {
+            m: self.params.brake_safety_factor * float(self.models.braking_decel_mps2(m))
+            for m in np.unique(under).tolist()
+        }
+        return np.array([rate[m] for m in under.tolist()])
+
+    def _turn_mus(self, k: int) -> np.ndarray:
+        """Returns, per point of path k, the friction its turn is judged on: the lowest mu
+        met from the point up to that mu's Table I look-ahead past it (a vehicle leaving a
+        corner meets the friction ahead before it has settled; the look-ahead is the distance
+        the paper gives a vehicle to react to a friction: its stopping distance from top
+        speed). The planner then takes the running minimum from the vehicle on (the turn's
+        eq. 3 angle is the heading change since the vehicle, made anywhere up to the point)."""
+        mus, s_m = self._mu[k], self._paths[k].s_m
+        out = mus.copy()
+        for m in np.unique(mus).tolist():
+            reach = float(self.models.lookahead_m(m))
+            at = np.flatnonzero(mus == m)
+            # The next point on this mu at or after each point, and whether it is within reach.
+            nxt = np.searchsorted(at, np.arange(len(mus)))
+            has = nxt < len(at)
+            near = np.zeros(len(mus), dtype=bool)
+            near[has] = s_m[at[nxt[has]]] - s_m[has] <= reach
+            out[near] = np.minimum(out[near], m)
+        return out
 
     def _mu_under(self, k: int, i: int) -> float:
         """Returns the lowest mu of path k within the vehicle's half length of point i."""
@@ -1301,7 +1398,9 @@ class AdaptivePlanner:
             theta = theta[turning]
             curve = np.where(grid < p.alignment_eps_rad, p.top_speed_mps, curve)
             room = np.abs(path.s_m[idx[turning]] - path.s_m[i])
-            allowed, kb = braking_envelope(theta, room, grid, curve, decel, p.envelope_reach_m)
+            allowed, kb = braking_envelope(
+                np.interp(theta, grid, curve), room, decel, p.envelope_reach_m
+            )
             if allowed < lo_mps:
                 return (
                     f"{what} needs {lo_mps:.2f} m/s but a {math.degrees(theta[kb]):.0f} deg "

@@ -9,13 +9,17 @@ Run: .venv/bin/python benchmarks/bench_planner.py [--models DIR] [--repeats 5]
    share is its time over the run's wall time.
 3. Reset (once per run: the mu map, ramp sensing and the search for unvouched turns), on the
    same course at mu 0.09 and at mu 0.005 (below the trained mu: every turn is checked).
-All in one process, on the same course (case study, mu = 0.09, walls variant), for each
-reaction rule (`--rule`, default both: "envelope", the default, and the paper's "table").
+All in one process, on the same course (case study, mu = 0.09, walls variant, or `--course
+FILE`), for each reaction rule (`--rule`, default both: "envelope", the default, and the
+paper's "table") and, for the envelope, each `--friction` (`envelope_friction`; default
+"per_point"; give both to compare: on a uniform course the two differ only in bookkeeping,
+on a course with friction zones "per_point" does the per-point braking work).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 import time
 from pathlib import Path
@@ -23,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from terrain_speed.casestudy import VARIANTS, course_path, with_variant
-from terrain_speed.course import load_course
+from terrain_speed.course import Course, load_course
 from terrain_speed.planner import AdaptivePlanner, PlannerParams
 from terrain_speed.sim import Observation, Simulation
 from terrain_speed.speed_models import LearnedSpeedModels
@@ -62,12 +66,22 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--mu", type=float, default=0.09)
     ap.add_argument("--rule", choices=("envelope", "table"), action="append", default=None)
+    ap.add_argument("--friction", choices=("per_point", "lowest"), action="append", default=None)
+    ap.add_argument("--course", type=Path, default=None, help="a course file instead")
     args = ap.parse_args()
     models = LearnedSpeedModels.load(args.models)
-    bench_reset(models, args.repeats)
+    if args.course is None:
+        bench_reset(models, args.repeats)
+        course = with_variant(load_course(course_path()), VARIANTS["walls"], args.mu)
+    else:
+        course = load_course(args.course)
     for rule in args.rule or ["envelope", "table"]:
-        print(f"--- reaction rule {rule!r}")
-        bench(models, args.mu, args.repeats, PlannerParams(reaction_rule=rule))
+        for friction in (args.friction or ["per_point"]) if rule == "envelope" else ["-"]:
+            print(f"--- reaction rule {rule!r}" + (f", {friction}" if rule == "envelope" else ""))
+            params = PlannerParams(reaction_rule=rule)
+            if rule == "envelope":
+                params = dataclasses.replace(params, envelope_friction=friction)
+            bench(models, course, args.repeats, params)
 
 
 def bench_reset(models: LearnedSpeedModels, repeats: int) -> None:
@@ -91,9 +105,8 @@ def bench_reset(models: LearnedSpeedModels, repeats: int) -> None:
         )
 
 
-def bench(models: LearnedSpeedModels, mu: float, repeats: int, params: PlannerParams) -> None:
+def bench(models: LearnedSpeedModels, course: Course, repeats: int, params: PlannerParams) -> None:
     """Prints the closed-loop share and the single-tick times of one planner setting."""
-    course = with_variant(load_course(course_path()), VARIANTS["walls"], mu)
     sim = Simulation(course)
 
     shares, runs = [], []
@@ -105,7 +118,7 @@ def bench(models: LearnedSpeedModels, mu: float, repeats: int, params: PlannerPa
     r = runs[-1]
     tr = r.traces
     print(
-        f"closed loop ({course.name}, mu={mu:g}): {r.time_s:.1f} s simulated, "
+        f"closed loop ({course.name}): {r.time_s:.1f} s simulated, "
         f"success={r.success}, {len(tr['time_s'])} ticks, wall {r.wall_time_s:.2f} s"
     )
     print(

@@ -714,15 +714,16 @@ class AdaptivePlanner:
                     return self._fallback(obs, "flat prediction not finite on the turn-speed grid")
                 v_turn = np.interp(theta_pts, cached.grid_rad, cached.speed_mps)
             else:
+                # A running minimum: each mu holds one contiguous block of points.
                 v_turn = np.empty(j - i)
-                for mu_k in np.unique(mu_pts):
-                    cached = self._turn_curve(float(mu_k))
+                edges = [0, *(np.flatnonzero(mu_pts[1:] != mu_pts[:-1]) + 1).tolist(), j - i]
+                for a, b in zip(edges[:-1], edges[1:], strict=False):
+                    cached = self._turn_curve(float(mu_pts[a]))
                     if cached is None:
                         return self._fallback(
                             obs, "flat prediction not finite on the turn-speed grid"
                         )
-                    on = mu_pts == mu_k
-                    v_turn[on] = np.interp(theta_pts[on], cached.grid_rad, cached.speed_mps)
+                    v_turn[a:b] = np.interp(theta_pts[a:b], cached.grid_rad, cached.speed_mps)
             flat, kb = braking_envelope(v_turn, path.s_m[i:j] - s, decel_pts, p.envelope_reach_m)
             theta = float(theta_pts[kb])
             mu_turn = mu_pts if isinstance(mu_pts, float) else float(mu_pts[kb])

@@ -15,6 +15,7 @@ from terrain_speed.planner import (
     BOUND_DOWNHILL,
     BOUND_FALLBACK,
     BOUND_HALT,
+    BOUND_RUNAWAY,
     BOUND_UPHILL,
     BOUND_UPHILL_MAX,
     AdaptivePlanner,
@@ -228,6 +229,32 @@ def test_the_envelope_brakes_on_grip_at_grips_rate_before_ice():
     # At the ice's edge "per_point" allows no more than braking on ice to the corner.
     edge = _envelope_at(course, 18.0, "per_point")
     assert edge <= math.sqrt(v_ice**2 + 2 * a_ice * (6.0 - p.envelope_reach_m)) + 1e-9
+
+
+def test_a_track_on_ice_counts_as_the_vehicle_on_ice():
+    # Along a zone's edge only the left track is on the ice (the centre line 0.05 m off it):
+    # the envelope brakes and turns as if the whole vehicle were on it, not at grip's rate.
+    def course(y_min: float):  # type: ignore[no-untyped-def]
+        zone = [[10, y_min], [40, y_min], [40, 40], [10, 40]]
+        return build_course(
+            parse_course(
+                {
+                    "name": "edge",
+                    "friction": 1.0,
+                    "deviation_m": 1.0,
+                    "walls": False,
+                    "paths": [{"name": "p", "waypoints": [[0, 0], [25, 0], [25, 30]]}],
+                    "zones": [{"friction": 0.02, "polygon": zone}],
+                }
+            )
+        )
+
+    edge, whole = (
+        _envelope_at(course(0.05), 12.0, "per_point"),
+        _envelope_at(course(-3), 12.0, "per_point"),
+    )
+    assert edge == pytest.approx(whole) and edge < 2.0
+    assert _envelope_at(course(0.5), 12.0, "per_point") > edge  # both tracks clear of it
 
 
 @pytest.mark.parametrize(("ice_after_m", "on_ice"), [(0.5, True), (9.5, True), (12.0, False)])
@@ -933,6 +960,57 @@ def test_grinding_on_split_mu_counts_as_standing_still(split: bool):
         planner(_obs(0.0, 0.0, math.pi, path, t=0.02 * tick, v=0.08))
     unpinned = any("unpin" in e for e in planner.decision_trace()["events"])
     assert unpinned == split
+
+
+def _edge_course(zone_mu: float):  # type: ignore[no-untyped-def]
+    """Floor mu 0.03; a zone of `zone_mu` under the right track of a vehicle driving along y=0."""
+    return build_course(
+        parse_course(
+            {
+                "name": "edge",
+                "friction": 0.03,
+                "deviation_m": 2.0,
+                "walls": False,
+                "paths": [{"name": "p", "waypoints": [[0, 0], [30, 0]]}],
+                "zones": [
+                    {"friction": zone_mu, "polygon": [[0, -0.05], [30, -0.05], [30, -3], [0, -3]]}
+                ],
+            }
+        )
+    )
+
+
+@pytest.mark.parametrize(
+    ("zone_mu", "speed_mps", "last_speed_mps", "stops"),
+    [
+        (0.6, 0.9, 0.85, True),  # split mu, 0.4 m/s over the command and speeding up
+        (0.03, 0.9, 0.85, False),  # the same on uniform mu (no zone to speak of)
+        (0.6, 0.9, 0.95, False),  # over the command but slowing: braking to it
+        (0.6, 0.75, 0.7, False),  # speeding up, but within the excess of the command
+        (0.6, -0.4, -0.35, True),  # backwards (the grippy inner track turning back) and falling
+        (0.6, -0.2, -0.15, False),  # backwards, but slower than the excess
+    ],
+)
+def test_a_vehicle_pushed_faster_than_commanded_on_split_mu_stops(
+    zone_mu, speed_mps, last_speed_mps, stops
+):
+    params = PlannerParams()
+    planner = AdaptivePlanner(AnalyticModels(), params)
+    (path,) = _reset(planner, _edge_course(zone_mu))
+    planner(_obs(5.0, 0.0, 0.0, path, v=0.0))
+    planner._previous_mps, planner._last_speed_mps = 0.5, last_speed_mps
+    v, w = planner(_obs(5.1, 0.0, 0.0, path, v=speed_mps))
+    trace = planner.decision_trace()
+    assert (trace["bound"][-1] == BOUND_RUNAWAY) is stops
+    if not stops:
+        assert v > 0.0
+        return
+    assert (v, w) == (0.0, 0.0) and "runaway" in trace["events"][-1]
+    # Stopped for runaway_stop_s whatever it then measures, then it goes on.
+    ticks = round(params.runaway_stop_s / params.control_dt_s)
+    for _ in range(ticks - 1):
+        assert planner(_obs(5.1, 0.0, 0.0, path, v=0.3))[0] == 0.0
+    assert planner(_obs(5.1, 0.0, 0.0, path, v=0.0))[0] > 0.0
 
 
 def test_params_with_applies_overrides_by_type_and_names_bad_ones():

@@ -40,7 +40,8 @@ beyond the paper       a climb's minimum has an energy floor, must be reachable 
                        after it allow (else untraversable); a stale pose (`pose_age_s`) caps
                        the speed, down to a stop, except on a ramp; a hold by eq. 4 at rest
                        creeps; standing still under a command caps the yaw rate (unpin);
-                       the command rises by at most mu g per second (traction limit)
+                       the command rises by at most mu g per second (traction limit);
+                       pushed faster than commanded on split mu, it stops (runaway)
 =====================  ===================================================================
 
 `decision_trace()` returns, per tick, the inputs, the prediction and its sigma, the active
@@ -75,6 +76,7 @@ GRAVITY_MPS2 = 9.81
 _MU_TOL = 1e-6  # frictions that agree to this share are one surface
 BOUND_RAMP_ENTRY = "ramp_entry"  # crawling onto a ramp the vehicle is not lined up with
 BOUND_STALE = "stale_pose"  # slowed (or stopped) because the pose is old (odometry dropout)
+BOUND_RUNAWAY = "runaway"  # stopping: pushed faster than commanded on split mu (beyond paper)
 # The vehicle's effective wheel separation (section III-A), for the inner wheels' speed.
 VEHICLE_TRACK_M = VehicleParams().effective_track_m
 # Half the wheelbase plus a wheel radius (0.131 + 0.098 m): how far the tyres reach along
@@ -132,10 +134,14 @@ class PlannerParams:
     # Which friction the envelope brakes and turns on. "lowest": the lowest mu within the
     # braking horizon, for every point and the whole way there (the first form). "per_point"
     # (default, beyond it): each stretch is braked on at the deceleration measured for the
-    # lowest mu under the vehicle's footprint there, and the turn at point j is judged on the
-    # lowest mu from the vehicle to j and on any mu met within its Table I look-ahead past j
-    # (see `_turn_mus`). On grip ahead of an ice zone the first form braked at the ice's
-    # rate from far off and took turns on grip at the ice's speeds.
+    # lowest mu under the vehicle's footprint there (its length, and the centre line and both
+    # tracks across it), and the turn at point j is judged on the lowest such mu from the
+    # vehicle to j and on any met within its Table I look-ahead past j (see `_turn_mus`). On
+    # grip ahead of an ice zone the first form braked at the ice's rate from far off and took
+    # turns on grip at the ice's speeds. Read on the centre line alone, a stretch along a
+    # zone's edge with one track on mu 0.011 was braked on at mu 0.07's rate: the vehicle
+    # met the corner after it at 0.65 m/s where 0.25 was asked, and stalled 1.8 m out
+    # (random course seed 7 no. 58).
     envelope_friction: str = "per_point"
     # Every distance to a turn or ramp is shortened by the pursuit horizon (pure pursuit
     # starts turning that far before a corner, and the flat trials entered their turn at a
@@ -229,6 +235,22 @@ class PlannerParams:
     # the next 23 deg corner at 1.14 m/s where it allowed 0.87, and touched the wall (random
     # course seed 1 no. 84). The table rule keeps the paper's eq. 3 (the reproduction).
     turn_reference: str = "yaw_and_path"
+    # Beyond the paper: on split mu (one track on `SPLIT_MU_RATIO` times the other's mu) a
+    # turn towards the slippery side can only come from the grippy track pushing forward, and
+    # it pushes the whole vehicle: the faster pure pursuit asks to turn, the faster it goes,
+    # without turning (the grippy tyres' side grip holds the heading); a grippy inner track
+    # turning back drives the vehicle backwards. Moving faster than the last command by more
+    # than `runaway_excess_mps` and still speeding up, or backwards faster than that and
+    # still falling back, on split mu and off any ramp (where gravity may push), the vehicle
+    # stops (speed and yaw rate 0) for `runaway_stop_s`, then goes on. Wide random courses
+    # seed 105 nos. 48 (0.84 -> 1.70 m/s under 0.83, on mu 0.034 beside 0.59) and 147 (a -4
+    # rad/s pivot on mu 0.014 put a spinning tyre onto mu 0.70: 0.2 -> 1.09 m/s; stopped
+    # each time, it later backed at 0.44 m/s on mu 0.30 beside 0.014) touched their walls so
+    # or came within 0.3 m of them. The command, not a measured speed, is the reference:
+    # the servo tracks it within ~0.05 m/s a tick, and a vehicle braking for a turn is above
+    # its falling command but slowing (not a runaway).
+    runaway_excess_mps: float = 0.3
+    runaway_stop_s: float = 1.0
     pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
 
     def __post_init__(self) -> None:
@@ -242,6 +264,11 @@ class PlannerParams:
                 raise ValueError(f"{name}: {getattr(self, name)!r} is not one of {allowed}")
         if not self.traction_accel_share > 0.0:
             raise ValueError(f"traction_accel_share: {self.traction_accel_share} must be > 0")
+        if not (self.runaway_excess_mps > 0.0 and self.runaway_stop_s >= 0.0):
+            raise ValueError(
+                f"runaway_excess_mps: {self.runaway_excess_mps} must be > 0 and "
+                f"runaway_stop_s: {self.runaway_stop_s} >= 0"
+            )
         if not 0.0 <= self.misaligned_ramp_share <= 1.0:
             raise ValueError(
                 f"misaligned_ramp_share: {self.misaligned_ramp_share} is not in [0, 1]"
@@ -531,9 +558,21 @@ class AdaptivePlanner:
         self._mu = [course.friction_at(p.points_m[:, 0], p.points_m[:, 1]) for p in paths]
         self._ramps = [self._sense_ramps(course, k, p) for k, p in enumerate(paths)]
         self._footprint_points = max(1, math.ceil(VEHICLE_HALF_LENGTH_M / paths[0].spacing_m))
-        self._decel_pts = [self._point_decels(mus) for mus in self._mu]
+        # The per-point envelope reads the lowest mu under the centre and either track.
+        under = [
+            np.minimum(
+                mus,
+                np.minimum(
+                    *track_friction(course, p.points_m[:, 0], p.points_m[:, 1], p.heading_rad)
+                ),
+            )
+            for mus, p in zip(self._mu, paths, strict=True)
+        ]
+        self._decel_pts = [self._point_decels(mus) for mus in under]
         self._decel_ok = [bool(np.all(np.isfinite(a) & (a > 0.0))) for a in self._decel_pts]
-        self._mu_turn_pts = [self._turn_mus(k) for k in range(len(paths))]
+        self._mu_turn_pts = [
+            self._turn_mus(mus, p.s_m) for mus, p in zip(under, paths, strict=True)
+        ]
         # Where each run of equal values ends: a tick whose window lies in one run takes the
         # scalar form (one turn curve, one deceleration), as on a uniform course.
         self._decel_run_end = [_run_ends(a) for a in self._decel_pts]
@@ -545,6 +584,8 @@ class AdaptivePlanner:
         self._aligned_ticks = 0
         self._first_tick = True
         self._held_ticks = 0
+        self._runaway_ticks = 0
+        self._last_speed_mps = 0.0
         self._still_ticks = 0
         self._unpin_ticks = 0
         self._last_yaw = math.nan
@@ -810,10 +851,14 @@ class AdaptivePlanner:
             v, bound, bound_value = limit, BOUND_TRACTION, limit
             why += f"; speeding up at {p.traction_accel_share:g} mu g (mu={mu_tyres:g})"
         w, unpin = self._unpin(obs, v, self._steer(path, i, obs))
+        runaway = self._runaway(obs, path_k, s)
+        if runaway:
+            v, w, bound, bound_value, why = 0.0, 0.0, BOUND_RUNAWAY, 0.0, runaway
         self._last_w = w
         if unpin:
             why += f"; {unpin}"
         self._previous_mps = v
+        self._last_speed_mps = obs.speed_mps
         self._fault_ticks = 0
         self._record(obs, s, mu, lookahead, theta, pred, bound, bound_value, why, v)
         return v, w
@@ -829,14 +874,13 @@ class AdaptivePlanner:
         }
         return np.array([rate[m] for m in under.tolist()])
 
-    def _turn_mus(self, k: int) -> np.ndarray:
-        """Returns, per point of path k, the friction its turn is judged on: the lowest mu
+    def _turn_mus(self, mus: np.ndarray, s_m: np.ndarray) -> np.ndarray:
+        """Returns, per point of a path, the friction its turn is judged on: the lowest mu
         met from the point up to that mu's Table I look-ahead past it (a vehicle leaving a
         corner meets the friction ahead before it has settled; the look-ahead is the distance
         the paper gives a vehicle to react to a friction: its stopping distance from top
         speed). The planner then takes the running minimum from the vehicle on (the turn's
         eq. 3 angle is the heading change since the vehicle, made anywhere up to the point)."""
-        mus, s_m = self._mu[k], self._paths[k].s_m
         out = mus.copy()
         for m in np.unique(mus).tolist():
             reach = float(self.models.lookahead_m(m))
@@ -933,6 +977,25 @@ class AdaptivePlanner:
         if abs(w) <= cap:
             return w, ""
         return math.copysign(cap, w), f"standing still: yaw rate capped at {cap:.2f} rad/s"
+
+    def _runaway(self, obs: Observation, k: int, s_m: float) -> str:
+        """Returns why the vehicle stops this tick for a split-mu runaway, or ""."""
+        p = self.params
+        if self._runaway_ticks > 0:
+            self._runaway_ticks -= 1
+            return f"split-mu runaway: stopped for {p.runaway_stop_s:g} s"
+        v, last = obs.speed_mps, self._last_speed_mps
+        pushed = v > self._previous_mps + p.runaway_excess_mps and v > last
+        reversed_ = v < -p.runaway_excess_mps and v < last  # commands are never negative
+        if not ((pushed or reversed_) and self._split_mu(obs) and not self._near_ramp(k, s_m, 0.0)):
+            return ""
+        self._runaway_ticks = max(0, round(p.runaway_stop_s / p.control_dt_s) - 1)
+        why = (
+            f"split-mu runaway: {v:.2f} m/s and {'speeding up' if pushed else 'backing faster'}"
+            f" under a {self._previous_mps:.2f} m/s command: stopping for {p.runaway_stop_s:g} s"
+        )
+        self._events.append(f"t={obs.time_s:.2f} s: {why}")
+        return why
 
     def _split_mu(self, obs: Observation) -> bool:
         """Returns whether the friction under the two tracks differs by `SPLIT_MU_RATIO`."""

@@ -257,6 +257,36 @@ def test_a_track_on_ice_counts_as_the_vehicle_on_ice():
     assert _envelope_at(course(0.5), 12.0, "per_point") > edge  # both tracks clear of it
 
 
+def _corner_course(zone):  # type: ignore[no-untyped-def]
+    """mu 1, open delta 1.5 m; a 90 deg left corner at (20, 0); one mu 0.02 zone off the path."""
+    return build_course(
+        parse_course(
+            {
+                "name": "corner",
+                "friction": 1.0,
+                "deviation_m": 1.5,
+                "walls": False,
+                "paths": [{"name": "p", "waypoints": [[0, 0], [20, 0], [20, 20]]}],
+                "zones": [{"friction": 0.02, "polygon": zone}],
+            }
+        )
+    )
+
+
+def test_ice_off_the_path_but_within_delta_of_a_corner_makes_it_a_corner_on_ice():
+    # The flat trials vouch for a turn on one mu wherever the vehicle may go taking it.
+    models, p = AnalyticModels(), PlannerParams()
+    v_ice = models.flat_max_speed(0.02, math.pi / 2, 1.5).value_mps
+    outside = [[20.3, -5], [30, -5], [30, -0.3], [20.3, -0.3]]  # 0.3 m off both legs
+    far = [[24, -9], [30, -9], [30, -4], [24, -4]]  # beyond delta
+    at = 20.0 - p.envelope_reach_m
+    assert _envelope_at(_corner_course(outside), at, "per_point") <= v_ice + 1e-9
+    assert _envelope_at(_corner_course(far), at, "per_point") > v_ice + 0.3
+    # Beside a straight it changes nothing: no turn is taken there.
+    beside = [[2, 0.5], [12, 0.5], [12, 1.2], [2, 1.2]]
+    assert _envelope_at(_corner_course(beside), 3.0, "per_point") == 2.0
+
+
 @pytest.mark.parametrize(("ice_after_m", "on_ice"), [(0.5, True), (9.5, True), (12.0, False)])
 def test_a_corner_on_grip_is_taken_at_the_ices_speed_when_ice_follows_it(ice_after_m, on_ice):
     # Ice within its look-ahead (10 m at mu 0.02 here) after the corner at (10, 0) makes it

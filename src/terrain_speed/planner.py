@@ -136,7 +136,11 @@ class PlannerParams:
     # (default, beyond it): each stretch is braked on at the deceleration measured for the
     # lowest mu under the vehicle's footprint there (its length, and the centre line and both
     # tracks across it), and the turn at point j is judged on the lowest such mu from the
-    # vehicle to j and on any met within its Table I look-ahead past j (see `_turn_mus`). On
+    # vehicle to j and on any met within its Table I look-ahead past j (see `_turn_mus`),
+    # at a corner on the lowest within delta of it (`_corner_mus`: the vehicle may go
+    # anywhere within delta taking it; a 153 deg hairpin on mu 0.31 with mu 0.008 just
+    # outside the corner was taken at 1.7 m/s and the vehicle slid out across the ice,
+    # wide random course seed 107 no. 167). On
     # grip ahead of an ice zone the first form braked at the ice's rate from far off and took
     # turns on grip at the ice's speeds. Read on the centre line alone, a stretch along a
     # zone's edge with one track on mu 0.011 was braked on at mu 0.07's rate: the vehicle
@@ -571,7 +575,8 @@ class AdaptivePlanner:
         self._decel_pts = [self._point_decels(mus) for mus in under]
         self._decel_ok = [bool(np.all(np.isfinite(a) & (a > 0.0))) for a in self._decel_pts]
         self._mu_turn_pts = [
-            self._turn_mus(mus, p.s_m) for mus, p in zip(under, paths, strict=True)
+            self._turn_mus(self._corner_mus(course, mus, p), p.s_m)
+            for mus, p in zip(under, paths, strict=True)
         ]
         # Where each run of equal values ends: a tick whose window lies in one run takes the
         # scalar form (one turn curve, one deceleration), as on a uniform course.
@@ -873,6 +878,33 @@ class AdaptivePlanner:
             for m in np.unique(under).tolist()
         }
         return np.array([rate[m] for m in under.tolist()])
+
+    def _corner_mus(self, course: Course, mus: np.ndarray, path: ResampledPath) -> np.ndarray:
+        """Returns `mus` lowered, at the points of a corner (the path's heading changes by
+        more than `alignment_eps_rad` within a pursuit horizon either side), to the lowest mu
+        within the centre's allowance (plus half a track) of the point: a flat trial vouches
+        for a turn on one mu wherever the vehicle may go while taking it."""
+        p = self.params
+        w = max(1, round(p.pursuit.horizon_m / path.spacing_m))
+        h = np.unwrap(path.heading_rad)
+        ahead = h[np.minimum(np.arange(len(h)) + w, len(h) - 1)]
+        behind = h[np.maximum(np.arange(len(h)) - w, 0)]
+        corner = np.flatnonzero(np.abs(ahead - behind) > p.alignment_eps_rad)
+        if corner.size == 0:
+            return mus
+        reach = self._delta_flat_m + 0.5 * VEHICLE_TRACK_M
+        out = mus.copy()
+        # A disc of radius `reach` about each corner point, on rings 0.2 m apart.
+        ox, oy = [0.0], [0.0]
+        for r in np.linspace(0.0, reach, max(1, math.ceil(reach / 0.2)) + 1)[1:]:
+            a = np.linspace(0.0, 2.0 * math.pi, max(8, math.ceil(2.0 * math.pi * r / 0.2)), False)
+            ox.extend(r * np.cos(a))
+            oy.extend(r * np.sin(a))
+        x = path.points_m[corner, 0][:, None] + np.asarray(ox)[None, :]
+        y = path.points_m[corner, 1][:, None] + np.asarray(oy)[None, :]
+        around = course.friction_at(x.ravel(), y.ravel()).reshape(x.shape).min(axis=1)
+        out[corner] = np.minimum(out[corner], around)
+        return out
 
     def _turn_mus(self, mus: np.ndarray, s_m: np.ndarray) -> np.ndarray:
         """Returns, per point of a path, the friction its turn is judged on: the lowest mu

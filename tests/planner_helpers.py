@@ -18,6 +18,25 @@ def course_of(
     )
 
 
+def zoned_course_of(
+    waypoints: list[list[float]],
+    zone: list[list[float]],
+    floor_mu: float = 1.0,
+    zone_mu: float = 0.02,
+    delta: float = 1.0,
+) -> Course:
+    """Returns an open course of one path on `floor_mu` with one zone of `zone_mu`."""
+    spec = {
+        "name": "zoned",
+        "friction": floor_mu,
+        "deviation_m": delta,
+        "walls": False,
+        "paths": [{"name": "p", "waypoints": waypoints}],
+        "zones": [{"friction": zone_mu, "polygon": zone}],
+    }
+    return build_course(parse_course(spec))
+
+
 def reset_planner(planner: AdaptivePlanner, course: Course) -> list[ResampledPath]:
     """Resets `planner` on `course` as the loop would and returns the resampled paths."""
     paths = [ResampledPath.from_waypoints(p.waypoints_m, 0.1) for p in course.paths]

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from planner_helpers import course_of, reset_planner
+from planner_helpers import course_of, reset_planner, zoned_course_of
 
 from terrain_speed.course import build_course, parse_course
 from terrain_speed.geometry import ResampledPath
@@ -105,7 +105,7 @@ class BrokenModels(AnalyticModels):
         return SpeedPrediction(self.flat_value, self.flat_value, 0.1)
 
 
-_course, _reset = course_of, reset_planner
+_course, _reset, _zoned = course_of, reset_planner, zoned_course_of
 
 
 def _obs(x: float, y: float, yaw: float, path: ResampledPath, t: float = 0.0, v: float = 0.0):
@@ -185,23 +185,8 @@ def test_braking_envelope_with_a_deceleration_per_point_is_the_backward_pass():
 
 def _grip_then_ice(corner_x: float, ice_from_x: float):  # type: ignore[no-untyped-def]
     """mu 1 up to `ice_from_x`, mu 0.02 after; a 90 deg corner at `corner_x` (delta 1 m)."""
-    return build_course(
-        parse_course(
-            {
-                "name": "grip_then_ice",
-                "friction": 1.0,
-                "deviation_m": 1.0,
-                "walls": False,
-                "paths": [{"name": "p", "waypoints": [[0, 0], [corner_x, 0], [corner_x, 30]]}],
-                "zones": [
-                    {
-                        "friction": 0.02,
-                        "polygon": [[ice_from_x, -5], [60, -5], [60, 40], [ice_from_x, 40]],
-                    }
-                ],
-            }
-        )
-    )
+    ice = [[ice_from_x, -5], [60, -5], [60, 40], [ice_from_x, 40]]
+    return _zoned([[0, 0], [corner_x, 0], [corner_x, 30]], ice)
 
 
 def _envelope_at(course, x: float, friction: str) -> float:  # type: ignore[no-untyped-def]
@@ -235,19 +220,7 @@ def test_a_track_on_ice_counts_as_the_vehicle_on_ice():
     # Along a zone's edge only the left track is on the ice (the centre line 0.05 m off it):
     # the envelope brakes and turns as if the whole vehicle were on it, not at grip's rate.
     def course(y_min: float):  # type: ignore[no-untyped-def]
-        zone = [[10, y_min], [40, y_min], [40, 40], [10, 40]]
-        return build_course(
-            parse_course(
-                {
-                    "name": "edge",
-                    "friction": 1.0,
-                    "deviation_m": 1.0,
-                    "walls": False,
-                    "paths": [{"name": "p", "waypoints": [[0, 0], [25, 0], [25, 30]]}],
-                    "zones": [{"friction": 0.02, "polygon": zone}],
-                }
-            )
-        )
+        return _zoned([[0, 0], [25, 0], [25, 30]], [[10, y_min], [40, y_min], [40, 40], [10, 40]])
 
     edge, whole = (
         _envelope_at(course(0.05), 12.0, "per_point"),
@@ -259,18 +232,7 @@ def test_a_track_on_ice_counts_as_the_vehicle_on_ice():
 
 def _corner_course(zone):  # type: ignore[no-untyped-def]
     """mu 1, open delta 1.5 m; a 90 deg left corner at (20, 0); one mu 0.02 zone off the path."""
-    return build_course(
-        parse_course(
-            {
-                "name": "corner",
-                "friction": 1.0,
-                "deviation_m": 1.5,
-                "walls": False,
-                "paths": [{"name": "p", "waypoints": [[0, 0], [20, 0], [20, 20]]}],
-                "zones": [{"friction": 0.02, "polygon": zone}],
-            }
-        )
-    )
+    return _zoned([[0, 0], [20, 0], [20, 20]], zone, delta=1.5)
 
 
 def test_ice_off_the_path_but_within_delta_of_a_corner_makes_it_a_corner_on_ice():
@@ -293,18 +255,7 @@ def test_a_corner_on_grip_is_taken_at_the_ices_speed_when_ice_follows_it(ice_aft
     # a corner on ice: the vehicle leaving it meets the ice before it has settled. Ice 12 m
     # after it does not (it still binds, later: its points lie a 90 deg heading change away).
     zone = [[5, ice_after_m], [15, ice_after_m], [15, 40], [5, 40]]
-    course = build_course(
-        parse_course(
-            {
-                "name": "corner_then_ice",
-                "friction": 1.0,
-                "deviation_m": 1.0,
-                "walls": False,
-                "paths": [{"name": "p", "waypoints": [[0, 0], [10, 0], [10, 30]]}],
-                "zones": [{"friction": 0.02, "polygon": zone}],
-            }
-        )
-    )
+    course = _zoned([[0, 0], [10, 0], [10, 30]], zone)
     p, models = PlannerParams(), AnalyticModels()
     v_ice = models.flat_max_speed(0.02, math.pi / 2, 1.0).value_mps
     planner = AdaptivePlanner(models, p)
@@ -994,20 +945,8 @@ def test_grinding_on_split_mu_counts_as_standing_still(split: bool):
 
 def _edge_course(zone_mu: float):  # type: ignore[no-untyped-def]
     """Floor mu 0.03; a zone of `zone_mu` under the right track of a vehicle driving along y=0."""
-    return build_course(
-        parse_course(
-            {
-                "name": "edge",
-                "friction": 0.03,
-                "deviation_m": 2.0,
-                "walls": False,
-                "paths": [{"name": "p", "waypoints": [[0, 0], [30, 0]]}],
-                "zones": [
-                    {"friction": zone_mu, "polygon": [[0, -0.05], [30, -0.05], [30, -3], [0, -3]]}
-                ],
-            }
-        )
-    )
+    zone = [[0, -0.05], [30, -0.05], [30, -3], [0, -3]]
+    return _zoned([[0, 0], [30, 0]], zone, floor_mu=0.03, zone_mu=zone_mu, delta=2.0)
 
 
 @pytest.mark.parametrize(

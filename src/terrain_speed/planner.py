@@ -136,16 +136,15 @@ class PlannerParams:
     # (default, beyond it): each stretch is braked on at the deceleration measured for the
     # lowest mu under the vehicle's footprint there (its length, and the centre line and both
     # tracks across it), and the turn at point j is judged on the lowest such mu from the
-    # vehicle to j and on any met within its Table I look-ahead past j (see `_turn_mus`),
-    # at a corner on the lowest within delta of it (`_corner_mus`: the vehicle may go
-    # anywhere within delta taking it; a 153 deg hairpin on mu 0.31 with mu 0.008 just
-    # outside the corner was taken at 1.7 m/s and the vehicle slid out across the ice,
-    # wide random course seed 107 no. 167). On
-    # grip ahead of an ice zone the first form braked at the ice's rate from far off and took
-    # turns on grip at the ice's speeds. Read on the centre line alone, a stretch along a
-    # zone's edge with one track on mu 0.011 was braked on at mu 0.07's rate: the vehicle
-    # met the corner after it at 0.65 m/s where 0.25 was asked, and stalled 1.8 m out
-    # (random course seed 7 no. 58).
+    # vehicle to j and on any met within its Table I look-ahead past j (`_turn_mus`); at a
+    # corner also on the lowest within delta of it (`_corner_mus`: the vehicle may go
+    # anywhere within delta taking it). On grip ahead of an ice zone the first form braked at
+    # the ice's rate from far off and took turns on grip at the ice's speeds. Read on the
+    # centre line alone, a stretch along a zone's edge with one track on mu 0.011 was braked
+    # on at mu 0.07's rate: the vehicle met the corner after it at 0.65 m/s where 0.25 was
+    # asked, and stalled 1.8 m out (random course seed 7 no. 58). Without the corner rule a
+    # 153 deg hairpin on mu 0.31 with mu 0.008 just outside it was taken at 1.7 m/s, and the
+    # vehicle slid out across the ice (wide random course seed 107 no. 167).
     envelope_friction: str = "per_point"
     # Every distance to a turn or ramp is shortened by the pursuit horizon (pure pursuit
     # starts turning that far before a corner, and the flat trials entered their turn at a
@@ -562,15 +561,13 @@ class AdaptivePlanner:
         self._mu = [course.friction_at(p.points_m[:, 0], p.points_m[:, 1]) for p in paths]
         self._ramps = [self._sense_ramps(course, k, p) for k, p in enumerate(paths)]
         self._footprint_points = max(1, math.ceil(VEHICLE_HALF_LENGTH_M / paths[0].spacing_m))
-        # The per-point envelope reads the lowest mu under the centre and either track.
+        # ... and under either track (the split-mu sensing and the per-point envelope).
+        self._tracks = [
+            track_friction(course, p.points_m[:, 0], p.points_m[:, 1], p.heading_rad) for p in paths
+        ]
         under = [
-            np.minimum(
-                mus,
-                np.minimum(
-                    *track_friction(course, p.points_m[:, 0], p.points_m[:, 1], p.heading_rad)
-                ),
-            )
-            for mus, p in zip(self._mu, paths, strict=True)
+            np.minimum(mus, np.minimum(left, right))
+            for mus, (left, right) in zip(self._mu, self._tracks, strict=True)
         ]
         self._decel_pts = [self._point_decels(mus) for mus in under]
         self._decel_ok = [bool(np.all(np.isfinite(a) & (a > 0.0))) for a in self._decel_pts]
@@ -1228,7 +1225,7 @@ class AdaptivePlanner:
         path = self._paths[k]
         n = len(path)
         h = path.heading_rad
-        left, right = track_friction(self._course, path.points_m[:, 0], path.points_m[:, 1], h)
+        left, right = self._tracks[k]
         lo, hi = np.minimum(left, right), np.maximum(left, right)
         split = np.flatnonzero(hi >= SPLIT_MU_RATIO * lo)
         if split.size == 0:

@@ -28,7 +28,13 @@ def _cases(folder: str, failing: bool, test: str) -> list:  # type: ignore[type-
     manifest = json.loads((DATA / folder / "manifest.json").read_text())["courses"]
     cases = []
     for name, info in sorted(manifest.items()):
-        why = info.get("unsafe") if test == "safe" else (info["reason"] if failing else None)
+        # A course no constant speed finishes has nothing to finish: no xfail there.
+        finishable = info["best_constant_mps"] is not None
+        why = (
+            info.get("unsafe")
+            if test == "safe"
+            else (info["reason"] if failing and finishable else None)
+        )
         marks = [pytest.mark.xfail(strict=True, reason=why)] if why else []
         cases.append(
             pytest.param(DATA / folder / name, info["best_constant_mps"], marks=marks, id=name)

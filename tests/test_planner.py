@@ -16,6 +16,7 @@ from terrain_speed.planner import (
     BOUND_FALLBACK,
     BOUND_HALT,
     BOUND_RUNAWAY,
+    BOUND_SWITCH,
     BOUND_UPHILL,
     BOUND_UPHILL_MAX,
     AdaptivePlanner,
@@ -366,6 +367,27 @@ def test_replans_to_the_next_path_by_priority_when_a_ramp_is_untraversable():
     assert planner.active_path == 2  # the detour: next by length
     assert planner.halted is None
     assert any("replanned main -> detour" in e for e in planner.decision_trace()["events"])
+
+
+def test_a_switch_at_speed_onto_a_path_at_an_angle_brakes_first():
+    # The detour leaves the start at 90 deg: at 1.5 m/s along main the vehicle brakes on
+    # along main (a switch there would ask for the whole turn at the vehicle, with no
+    # lead-in); at the creep speed it switches.
+    course = _course(
+        [
+            {"name": "main", "waypoints": [[0, 0], [25, 0]], "ramps": [RAMP_UP, RAMP_DOWN]},
+            {"name": "detour", "waypoints": [[0, 0], [0, -10], [25, -10], [25, 0]]},
+        ],
+        mu=0.09,
+    )
+    planner = AdaptivePlanner(AnalyticModels())
+    paths = _reset(planner, course)
+    v, _ = planner(_obs(0.0, 0.0, 0.0, paths[0], v=1.5))
+    trace = planner.decision_trace()
+    assert (v, planner.active_path, trace["bound"][-1]) == (0.0, 0, BOUND_SWITCH)
+    assert "to switch to detour" in trace["why"][-1] and planner.halted is None
+    planner(_obs(0.0, 0.0, 0.0, paths[0], v=0.1))
+    assert planner.active_path == 1 and planner.halted is None
 
 
 def test_halts_when_no_path_within_half_delta():

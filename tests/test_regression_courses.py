@@ -1,4 +1,4 @@
-"""Random courses on which the adaptive planner once failed (seeds 1 to 7 of `courses
+"""Random courses on which the adaptive planner once failed (seeds 1 to 7 and 12 of `courses
 random`, seeds 103 to 107 of `--profile wide`, and a few hand-made), run with real MuJoCo: the
 safety verdicts hold on every one, and a course some constant speed finishes is finished.
 Courses it does not finish are strict xfails of the second test naming why

@@ -30,8 +30,10 @@ ramps                  within the sensing range: traversability (V-C-2); if trav
                        a_brake, a lower bound from where accelerating at a_brake from rest
                        would just reach it there
 replanning             an untraversable ramp ahead: switch to the next path by priority
-                       (shortest first) that passes within delta/2 of the vehicle; none: stop
-                       short of the ramp and set `halted` with the reason
+                       (shortest first) that passes within delta/2 of the vehicle, braking
+                       on the old path to the creep speed first if the new one heads more
+                       than epsilon off the vehicle's heading; none: stop short of the ramp
+                       and set `halted` with the reason
 fallback               a non-finite observation or model output: command a stop this tick,
                        record why, and halt for good if it lasts `fallback_halt_s`
 beyond the paper       a climb's minimum has an energy floor, must be reachable from the
@@ -76,6 +78,7 @@ GRAVITY_MPS2 = 9.81
 _MU_TOL = 1e-6  # frictions that agree to this share are one surface
 BOUND_RAMP_ENTRY = "ramp_entry"  # crawling onto a ramp the vehicle is not lined up with
 BOUND_STALE = "stale_pose"  # slowed (or stopped) because the pose is old (odometry dropout)
+BOUND_SWITCH = "switch"  # braking to the creep speed before switching paths (beyond paper)
 BOUND_RUNAWAY = "runaway"  # stopping: pushed faster than commanded on split mu (beyond paper)
 # The vehicle's effective wheel separation (section III-A), for the inner wheels' speed.
 VEHICLE_TRACK_M = VehicleParams().effective_track_m
@@ -1547,6 +1550,21 @@ class AdaptivePlanner:
                 self._rejected.add(k)
                 tried.append(f"{self._name(k)}: {blocked}")
                 continue
+            # A switch asks for its heading change at the vehicle, with no lead-in: one of
+            # more than eps is made at no more than the creep speed (pure pursuit pivots
+            # there); until then the vehicle brakes on along the old path.
+            g = intermediate_goal_index(cand, idx, obs.x_m, obs.y_m, self.params.pursuit)
+            bearing = math.atan2(cand.ys[g] - obs.y_m, cand.xs[g] - obs.x_m)
+            off = abs(wrap_angle(bearing - obs.yaw_rad))
+            if (
+                off > self.params.alignment_eps_rad
+                and obs.speed_mps > self.params.alignment_creep_mps
+            ):
+                why = (
+                    f"braking to {self.params.alignment_creep_mps:g} m/s to switch to "
+                    f"{self._name(k)} ({math.degrees(off):.0f} deg off the vehicle's heading)"
+                )
+                return self._stop(obs, BOUND_SWITCH, why)
             self.active_path = k
             self._index_shift = idx
             self._events.append(

@@ -1551,11 +1551,10 @@ class AdaptivePlanner:
                 tried.append(f"{self._name(k)}: {blocked}")
                 continue
             # A switch asks for its heading change at the vehicle, with no lead-in: one of
-            # more than eps is made at no more than the creep speed (pure pursuit pivots
-            # there); until then the vehicle brakes on along the old path.
-            g = intermediate_goal_index(cand, idx, obs.x_m, obs.y_m, self.params.pursuit)
-            bearing = math.atan2(cand.ys[g] - obs.y_m, cand.xs[g] - obs.x_m)
-            off = abs(wrap_angle(bearing - obs.yaw_rad))
+            # more than eps (eq. 4's misalignment on the new path) is made at no more than
+            # the creep speed (pure pursuit pivots there); until then the vehicle brakes on
+            # along the old path.
+            off = self._misalignment_rad(cand, idx, obs)
             if (
                 off > self.params.alignment_eps_rad
                 and obs.speed_mps > self.params.alignment_creep_mps

@@ -731,46 +731,10 @@ class AdaptivePlanner:
             )
 
         if envelope:
-            # Braking envelope over the path up to the horizon (the current point included).
-            j = min(len(path), i + 1 + int(horizon / path.spacing_m))
-            theta_pts = np.abs(
-                np.remainder(path.heading_rad[i:j] - obs.yaw_rad + math.pi, 2.0 * math.pi) - math.pi
-            )
-            if p.turn_reference == "yaw_and_path":
-                theta_pts = np.maximum(
-                    theta_pts, np.abs(wrap_angle(path.heading_rad[i:j] - path.heading_rad[i]))
-                )
-            mu_pts: float | np.ndarray = mu
-            decel_pts: float | np.ndarray = decel
-            if p.envelope_friction == "per_point":
-                ahead_decel = self._decel_pts[path_k][i:j]
-                if not (
-                    self._decel_ok[path_k] or np.all(np.isfinite(ahead_decel) & (ahead_decel > 0.0))
-                ):
-                    return self._fallback(obs, "braking deceleration not usable ahead")
-                one_decel = self._decel_run_end[path_k][i] >= j - 1
-                decel_pts = float(ahead_decel[0]) if one_decel else ahead_decel
-                if self._mu_turn_run_end[path_k][i] < j - 1:
-                    mu_pts = np.minimum.accumulate(self._mu_turn_pts[path_k][i:j])
-                else:
-                    mu_pts = float(self._mu_turn_pts[path_k][i])
-            if isinstance(mu_pts, float):
-                cached = self._turn_curve(mu_pts)
-                if cached is None:
-                    return self._fallback(obs, "flat prediction not finite on the turn-speed grid")
-                v_turn = np.interp(theta_pts, cached.grid_rad, cached.speed_mps)
-            else:
-                # A running minimum: each mu holds one contiguous block of points.
-                v_turn = np.empty(j - i)
-                edges = [0, *(np.flatnonzero(mu_pts[1:] != mu_pts[:-1]) + 1).tolist(), j - i]
-                for a, b in zip(edges[:-1], edges[1:], strict=False):
-                    cached = self._turn_curve(float(mu_pts[a]))
-                    if cached is None:
-                        return self._fallback(
-                            obs, "flat prediction not finite on the turn-speed grid"
-                        )
-                    v_turn[a:b] = np.interp(theta_pts[a:b], cached.grid_rad, cached.speed_mps)
-            flat, kb = braking_envelope(v_turn, path.s_m[i:j] - s, decel_pts, p.envelope_reach_m)
+            envelope_now = self._turn_envelope(path_k, i, obs.yaw_rad, mu, decel, horizon)
+            if isinstance(envelope_now, str):
+                return self._fallback(obs, envelope_now)
+            flat, kb, theta_pts, mu_pts = envelope_now
             theta = float(theta_pts[kb])
             mu_turn = mu_pts if isinstance(mu_pts, float) else float(mu_pts[kb])
             grid, curve, means, stds = self._curves[mu_turn][:4]
@@ -867,6 +831,54 @@ class AdaptivePlanner:
         self._fault_ticks = 0
         self._record(obs, s, mu, lookahead, theta, pred, bound, bound_value, why, v)
         return v, w
+
+    def _turn_envelope(
+        self, k: int, i: int, yaw_rad: float, mu: float, decel: float, horizon_m: float
+    ) -> tuple[float, int, np.ndarray, float | np.ndarray] | str:
+        """Returns the braking envelope at point i of path k for a vehicle heading yaw_rad:
+        (allowed speed, index of the binding point from i, the points' turn angles, their
+        turn mu), or why it cannot be had (the caller falls back). `mu`, `decel` and
+        `horizon_m` are `_mu_and_horizon`'s (the "lowest" form brakes at `decel` alone)."""
+        p = self.params
+        path = self._paths[k]
+        # Braking envelope over the path up to the horizon (the current point included).
+        j = min(len(path), i + 1 + int(horizon_m / path.spacing_m))
+        theta_pts = np.abs(
+            np.remainder(path.heading_rad[i:j] - yaw_rad + math.pi, 2.0 * math.pi) - math.pi
+        )
+        if p.turn_reference == "yaw_and_path":
+            theta_pts = np.maximum(
+                theta_pts, np.abs(wrap_angle(path.heading_rad[i:j] - path.heading_rad[i]))
+            )
+        mu_pts: float | np.ndarray = mu
+        decel_pts: float | np.ndarray = decel
+        if p.envelope_friction == "per_point":
+            ahead_decel = self._decel_pts[k][i:j]
+            if not (self._decel_ok[k] or np.all(np.isfinite(ahead_decel) & (ahead_decel > 0.0))):
+                return "braking deceleration not usable ahead"
+            one_decel = self._decel_run_end[k][i] >= j - 1
+            decel_pts = float(ahead_decel[0]) if one_decel else ahead_decel
+            if self._mu_turn_run_end[k][i] < j - 1:
+                mu_pts = np.minimum.accumulate(self._mu_turn_pts[k][i:j])
+            else:
+                mu_pts = float(self._mu_turn_pts[k][i])
+        if isinstance(mu_pts, float):
+            cached = self._turn_curve(mu_pts)
+            if cached is None:
+                return "flat prediction not finite on the turn-speed grid"
+            v_turn = np.interp(theta_pts, cached.grid_rad, cached.speed_mps)
+        else:
+            # A running minimum: each mu holds one contiguous block of points.
+            v_turn = np.empty(j - i)
+            edges = [0, *(np.flatnonzero(mu_pts[1:] != mu_pts[:-1]) + 1).tolist(), j - i]
+            for a, b in zip(edges[:-1], edges[1:], strict=False):
+                cached = self._turn_curve(float(mu_pts[a]))
+                if cached is None:
+                    return "flat prediction not finite on the turn-speed grid"
+                v_turn[a:b] = np.interp(theta_pts[a:b], cached.grid_rad, cached.speed_mps)
+        s_m = float(path.s_m[i])
+        flat, kb = braking_envelope(v_turn, path.s_m[i:j] - s_m, decel_pts, p.envelope_reach_m)
+        return flat, kb, theta_pts, mu_pts
 
     def _point_decels(self, mus: np.ndarray) -> np.ndarray:
         """Returns the envelope's deceleration at every point of a path: the safety factor

@@ -85,24 +85,25 @@ def main() -> None:
 
 
 def bench_reset(models: LearnedSpeedModels, repeats: int) -> None:
-    """Prints the median time of `AdaptivePlanner.reset` on the case study at two mu."""
+    """Prints the median time of `AdaptivePlanner.reset` on the case study at two mu, for
+    both route costs (by predicted time, reset also estimates every path's time)."""
     for mu in (0.09, 0.005):
         course = with_variant(load_course(course_path()), VARIANTS["walls"], mu)
         paths = Simulation(course).paths
-        times = []
-        for _ in range(repeats):
-            planner = AdaptivePlanner(models)
-            t0 = time.perf_counter()
-            planner.reset(course, paths)
-            times.append(time.perf_counter() - t0)
-        refused = sum(
-            "not vouched" in e or "unvouched" in e for e in planner.decision_trace()["events"]
-        )
-        print(
-            f"reset ({course.name}, mu={mu:g}, {sum(len(q) for q in paths)} path points): "
-            f"median {statistics.median(times) * 1e3:.1f} ms over {repeats}; "
-            f"{refused} unvouched stretch(es) found"
-        )
+        for route_cost in ("distance", "time"):
+            times = []
+            for _ in range(repeats):
+                planner = AdaptivePlanner(models, PlannerParams(route_cost=route_cost))
+                t0 = time.perf_counter()
+                planner.reset(course, paths)
+                times.append(time.perf_counter() - t0)
+            events = planner.decision_trace()["events"]
+            refused = sum("not vouched" in e or "unvouched" in e for e in events)
+            print(
+                f"reset ({course.name}, mu={mu:g}, {sum(len(q) for q in paths)} path points, "
+                f"route cost {route_cost}): median {statistics.median(times) * 1e3:.1f} ms "
+                f"over {repeats}; {refused} unvouched stretch(es) found"
+            )
 
 
 def bench(models: LearnedSpeedModels, course: Course, repeats: int, params: PlannerParams) -> None:

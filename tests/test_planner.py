@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from planner_helpers import course_of, reset_planner, zoned_course_of
 
-from terrain_speed.course import build_course, parse_course
+from terrain_speed.course import Course, build_course, parse_course
 from terrain_speed.geometry import ResampledPath
 from terrain_speed.planner import (
     BOUND_DOWNHILL,
@@ -351,8 +351,8 @@ RAMP_UP = {"at_m": 12.0, "length_m": 3.0, "angle_rad": 0.4}
 RAMP_DOWN = {"at_m": 17.0, "length_m": 3.0, "angle_rad": -0.4}
 
 
-def test_replans_to_the_next_path_by_priority_when_a_ramp_is_untraversable():
-    course = _course(
+def _blocked_main_course() -> Course:
+    return _course(
         [
             {"name": "main", "waypoints": [[0, 0], [25, 0]], "ramps": [RAMP_UP, RAMP_DOWN]},
             {"name": "long", "waypoints": [[0, 0], [0, 20], [25, 20], [25, 0]]},
@@ -360,13 +360,64 @@ def test_replans_to_the_next_path_by_priority_when_a_ramp_is_untraversable():
         ],
         mu=0.09,
     )
+
+
+def test_replans_to_the_next_path_by_priority_when_a_ramp_is_untraversable():
+    # The paper's route cost (distance, the default): start on the shortest path, switch
+    # on sensing.
+    course = _blocked_main_course()
     planner = AdaptivePlanner(AnalyticModels())
     paths = _reset(planner, course)
     assert course.by_priority() == [0, 2, 1]
+    assert planner.active_path == 0
     planner(_obs(0.0, 0.0, 0.0, paths[0]))
     assert planner.active_path == 2  # the detour: next by length
     assert planner.halted is None
     assert any("replanned main -> detour" in e for e in planner.decision_trace()["events"])
+
+
+def test_by_predicted_time_a_path_the_planner_would_refuse_ranks_last():
+    # The same course by predicted time: main's climb (0.4 rad on mu 0.09) is
+    # untraversable, so main is never started on; the detour (shorter than "long") is.
+    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(route_cost="time"))
+    paths = _reset(planner, _blocked_main_course())
+    assert planner.active_path == 2
+    (ranked,) = [e for e in planner.decision_trace()["events"] if e.startswith("route by")]
+    assert ranked.startswith("route by predicted time: detour") and ranked.endswith("main inf s")
+    planner(_obs(0.0, -0.5, -math.pi / 2, paths[2]))
+    assert planner.active_path == 2 and planner.halted is None
+    assert not any("replanned" in e for e in planner.decision_trace()["events"])
+
+
+def test_by_predicted_time_a_longer_path_on_grip_beats_a_corner_on_ice():
+    # "short" (20 m) turns 90 deg on mu 0.01; "long" (24 m) turns twice on mu 1. By
+    # distance the vehicle takes the icy corner; by predicted time the grippy detour.
+    spec = {
+        "name": "t",
+        "friction": 1.0,
+        "deviation_m": 1.0,
+        "walls": False,
+        "paths": [
+            {"name": "short", "waypoints": [[0, 0], [10, 0], [10, 10]]},
+            {"name": "long", "waypoints": [[0, 0], [0, 12], [10, 12], [10, 10]]},
+        ],
+        "zones": [{"friction": 0.01, "polygon": [[6, -3], [14, -3], [14, 4], [6, 4]]}],
+    }
+    course = build_course(parse_course(spec))
+    by_distance = AdaptivePlanner(AnalyticModels(), PlannerParams(route_cost="distance"))
+    _reset(by_distance, course)
+    assert by_distance.active_path == 0
+    by_time = AdaptivePlanner(AnalyticModels(), PlannerParams(route_cost="time"))
+    _reset(by_time, course)
+    assert by_time.active_path == 1
+    short_s, long_s = by_time._route_time_s
+    # Never faster than the top speed all the way; the icy corner costs more than 4 m.
+    assert 24.0 / 2.0 < long_s < short_s
+
+
+def test_route_cost_is_validated():
+    with pytest.raises(ValueError, match="route_cost"):
+        PlannerParams(route_cost="length")
 
 
 def test_a_switch_at_speed_onto_a_path_at_an_angle_brakes_first():
@@ -1002,6 +1053,38 @@ def test_a_vehicle_pushed_faster_than_commanded_on_split_mu_stops(
     for _ in range(ticks - 1):
         assert planner(_obs(5.1, 0.0, 0.0, path, v=0.3))[0] == 0.0
     assert planner(_obs(5.1, 0.0, 0.0, path, v=0.0))[0] > 0.0
+
+
+def test_on_split_mu_at_the_start_a_path_off_the_heading_ranks_last():
+    # "turn" starts 90 deg off the vehicle's heading and is predicted faster than
+    # "straight" (no corner on ice); the start has one track on ice. By predicted time the
+    # planner would pivot there; on split mu it keeps the path it faces.
+    spec = {
+        "name": "t",
+        "friction": 1.0,
+        "deviation_m": 2.0,
+        "walls": False,
+        "paths": [
+            {"name": "straight", "waypoints": [[0, 0], [10, 0], [10, 10]]},
+            {"name": "turn", "waypoints": [[0, 0], [0, 10], [10, 10]]},
+        ],
+        "zones": [
+            {"friction": 0.01, "polygon": [[-3, -0.05], [3, -0.05], [3, -3], [-3, -3]]},
+            {"friction": 0.01, "polygon": [[7, -3], [13, -3], [13, 3], [7, 3]]},
+        ],
+    }
+    course = build_course(parse_course(spec))
+    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(route_cost="time"))
+    paths = _reset(planner, course)
+    assert planner.active_path == 1  # by predicted time, at reset
+    planner(_obs(0.0, 0.0, 0.0, paths[0]))
+    assert planner.active_path == 0
+    assert any("start on split mu" in e for e in planner.decision_trace()["events"])
+    # Facing "turn", it starts on it.
+    facing = AdaptivePlanner(AnalyticModels(), PlannerParams(route_cost="time"))
+    paths = _reset(facing, course)
+    facing(_obs(0.0, 0.0, math.pi / 2, paths[1]))
+    assert facing.active_path == 1
 
 
 def test_params_with_applies_overrides_by_type_and_names_bad_ones():

@@ -1,6 +1,7 @@
-"""Random courses on which the adaptive planner once failed (seeds 1 to 7 and 12 of `courses
-random`, seeds 103 to 107 of `--profile wide`, and a few hand-made), run with real MuJoCo: the
-safety verdicts hold on every one, and a course some constant speed finishes is finished.
+"""Random courses on which the adaptive planner once failed (seeds 1 to 7, 11 and 12 of
+`courses random`, seeds 103 to 107 of `--profile wide`, and a few hand-made), run with real
+MuJoCo: the safety verdicts hold on every one, and a course some constant speed finishes is
+finished; two (seeds 6 and 11) are also driven with `route_cost=time`.
 Courses it does not finish are strict xfails of the second test naming why
 (tests/data/*/manifest.json); they stay in the first, so a safe halt that turns into a flip
 fails; a course still unsafe (manifest "unsafe") is a strict xfail there too.
@@ -16,7 +17,7 @@ import pytest
 
 from terrain_speed.campaign import untraversable_entry
 from terrain_speed.course import load_course
-from terrain_speed.planner import AdaptivePlanner
+from terrain_speed.planner import AdaptivePlanner, PlannerParams
 from terrain_speed.sim import RunResult, Simulation
 from terrain_speed.speed_models import LearnedSpeedModels
 
@@ -81,3 +82,23 @@ def test_adaptive_finishes_what_a_constant_speed_finishes(
     assert not result.wall_contact
     if best_constant_mps is not None:
         assert result.success, result.abort_reason
+
+
+@pytest.mark.parametrize(
+    ("name", "path_name"),
+    [
+        ("seed6_course_0048.yaml", "main"),  # longer, on grip: faster than the icy corner
+        ("seed11_course_0034.yaml", "main"),  # the path it faces on split mu: no pivot
+    ],
+)
+def test_route_by_predicted_time_takes_the_faster_path_safely(
+    name: str, path_name: str, models: LearnedSpeedModels
+) -> None:
+    path = DATA / "regression_courses" / name
+    course = load_course(path)
+    result = Simulation(course).run(AdaptivePlanner(models, PlannerParams(route_cost="time")))
+    assert result.success and not result.wall_contact, result.abort_reason
+    assert untraversable_entry(course, result) == ""
+    assert result.path_taken == path_name
+    by_distance, _ = _run(path, models)
+    assert result.time_s <= by_distance.time_s

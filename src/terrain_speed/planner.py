@@ -257,6 +257,18 @@ class PlannerParams:
     # its falling command but slowing (not a runaway).
     runaway_excess_mps: float = 0.3
     runaway_stop_s: float = 1.0
+    # Which path to start on, and to switch to first. "distance" (default) is the paper's
+    # cost (its modified A*: the shortest path first; the planner issue's contract). "time"
+    # (beyond the paper) ranks the paths by the time the planner's own bounds predict for
+    # them (`_predicted_time_s`: the braking envelope's turn speeds, the ramps' bands,
+    # speeding up at the traction limit, stopping at the goal); a path it would refuse (a
+    # ramp judged untraversable from rest at the start, an unvouched turn) ranks after every
+    # other, and ties keep the distance order. On seed 6 course 48 the shortest path takes
+    # a 133 deg corner on mu 0.011 (50 s); one 4 m longer on mu 0.56 takes 28 s (28.1
+    # predicted). On the case study at mu 1 the vehicle so takes the path without ramps
+    # (47 s instead of 67) and never replans: the case study keeps the paper's cost.
+    route_cost: str = "distance"
+    route_step_m: float = 0.5  # the estimate's spacing along the path
     pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
 
     def __post_init__(self) -> None:
@@ -275,6 +287,10 @@ class PlannerParams:
                 f"runaway_excess_mps: {self.runaway_excess_mps} must be > 0 and "
                 f"runaway_stop_s: {self.runaway_stop_s} >= 0"
             )
+        if self.route_cost not in ("time", "distance"):
+            raise ValueError(f"route_cost: {self.route_cost!r} is not 'time' or 'distance'")
+        if not self.route_step_m > 0.0:
+            raise ValueError(f"route_step_m: {self.route_step_m} must be > 0")
         if not 0.0 <= self.misaligned_ramp_share <= 1.0:
             raise ValueError(
                 f"misaligned_ramp_share: {self.misaligned_ramp_share} is not in [0, 1]"
@@ -613,6 +629,18 @@ class AdaptivePlanner:
             )
             for k in range(len(paths))
         ]
+        self._route_time_s = [math.nan] * len(paths)
+        if self.params.route_cost == "time" and len(paths) > 1:
+            self._route_time_s = [self._predicted_time_s(k) for k in range(len(paths))]
+            # Stable: equal times keep the distance order.
+            self._priority = sorted(self._priority, key=lambda k: self._route_time_s[k])
+            self.active_path = self._priority[0]
+            self._events.append(
+                "route by predicted time: "
+                + ", ".join(
+                    f"{self._name(k)} {self._route_time_s[k]:.1f} s" for k in self._priority
+                )
+            )
         if callable(reseed):
             reseed()  # the sensing's queries do not change the drive's answers either
 
@@ -624,6 +652,8 @@ class AdaptivePlanner:
         fault = self._check_observation(obs)
         if fault:
             return self._fallback(obs, fault)
+        if self._first_tick and p.route_cost == "time" and len(self._paths) > 1:
+            self._rank_at_start(obs)
         path_k = self.active_path
         path = self._paths[path_k]
         i = obs.path_index if self._index_shift < 0 else self._index_shift
@@ -831,6 +861,83 @@ class AdaptivePlanner:
         self._fault_ticks = 0
         self._record(obs, s, mu, lookahead, theta, pred, bound, bound_value, why, v)
         return v, w
+
+    def _rank_at_start(self, obs: Observation) -> None:
+        """Re-ranks the paths by predicted time on the first tick, where the vehicle's
+        heading is known: on split mu a path more than eps off it ranks last, since a turn
+        on the spot there pushes the vehicle sideways instead (the grippy track drives, the
+        other slips): a pivot onto a path 173 deg away with one track on mu 0.024 and the
+        other on 0.44 ended at the wall (random course seed 11 no. 34)."""
+        if not self._split_mu(obs):
+            return
+        for k, cand in enumerate(self._paths):
+            idx = cand.nearest_index(obs.x_m, obs.y_m, -1)
+            if self._misalignment_rad(cand, idx, obs) > self.params.alignment_eps_rad:
+                self._route_time_s[k] = math.inf
+        ranked = sorted(self._priority, key=lambda k: self._route_time_s[k])
+        if ranked != self._priority:
+            self._priority = ranked
+            self._events.append(
+                f"t={obs.time_s:.2f} s: start on split mu: paths off the heading ranked last: "
+                + ", ".join(f"{self._name(k)} {self._route_time_s[k]:.1f} s" for k in ranked)
+            )
+        if ranked[0] != self.active_path:
+            self.active_path = ranked[0]
+            self._index_shift = self._paths[ranked[0]].nearest_index(obs.x_m, obs.y_m, -1)
+
+    def _predicted_time_s(self, k: int) -> float:
+        """Returns the time path k would take under the planner's own bounds (the route
+        cost "time"), or inf if the planner would refuse the path (an untraversable ramp or
+        an unvouched turn anywhere on it).
+
+        Every `route_step_m` along the path, the braking envelope for a vehicle heading
+        along the path there (the tick's, with yaw = the path's heading), capped by the
+        band of any ramp from `envelope_reach_m` before it to its end; then from rest,
+        speeding up at the traction limit (`traction_accel_share` mu g under the tyres, at
+        most the braking deceleration there) and braking at that deceleration to the creep
+        speed at the goal; time at no less than the creep speed. An estimate for ranking
+        paths: it leaves out eq. 4's holds and the ramp-entry rules."""
+        p = self.params
+        path = self._paths[k]
+        if self._unvouched[k]:
+            return math.inf
+        n = len(path)
+        stride = max(1, round(p.route_step_m / path.spacing_m))
+        idx = np.unique(np.append(np.arange(0, n, stride), n - 1))
+        v = np.full(len(idx), p.top_speed_mps)
+        decel_pts = np.empty(len(idx))
+        accel_pts = np.empty(len(idx))
+        for q, i in enumerate(idx.tolist()):
+            mu, _ = self._mu_and_lookahead(k, i)
+            mu, decel, horizon = self._mu_and_horizon(k, i, mu)
+            if not (_finite(mu, decel, horizon) and decel > 0.0):
+                return math.inf
+            envelope = self._turn_envelope(k, i, float(path.heading_rad[i]), mu, decel, horizon)
+            if isinstance(envelope, str):
+                return math.inf
+            v[q] = min(v[q], envelope[0])
+            here = float(self._decel_pts[k][i]) if p.envelope_friction == "per_point" else decel
+            decel_pts[q] = here
+            tyres = p.traction_accel_share * self._mu_under(k, i) * GRAVITY_MPS2
+            accel_pts[q] = min(here, tyres)
+        s_m = path.s_m[idx]
+        for ramp in self._ramps[k]:
+            verdict = self._verdict(k, ramp, 0.0, 0.0)  # as if judged from rest at the start
+            if not verdict.traversable:
+                return math.inf
+            hi = verdict.band_mps()[1]
+            on = (s_m >= ramp.s_start_m - p.envelope_reach_m) & (s_m <= ramp.s_end_m)
+            v[on] = np.minimum(v[on], max(hi, 0.0))
+        v = np.maximum(v, 0.0)
+        v[0] = 0.0  # from rest
+        v[-1] = min(v[-1], p.alignment_creep_mps)  # stopping at the goal
+        ds = np.diff(s_m)
+        for q in range(len(v) - 1):  # speeding up
+            v[q + 1] = min(v[q + 1], math.sqrt(v[q] ** 2 + 2.0 * accel_pts[q] * ds[q]))
+        for q in range(len(v) - 2, -1, -1):  # braking
+            v[q] = min(v[q], math.sqrt(v[q + 1] ** 2 + 2.0 * decel_pts[q] * ds[q]))
+        mean = np.maximum(0.5 * (v[:-1] + v[1:]), p.alignment_creep_mps)
+        return float(np.sum(ds / mean))
 
     def _turn_envelope(
         self, k: int, i: int, yaw_rad: float, mu: float, decel: float, horizon_m: float
@@ -1328,6 +1435,25 @@ class AdaptivePlanner:
         judged = self._judged.get(key)
         if judged is not None:
             return judged
+        judged = self._verdict(k, ramp, s_m, speed_mps)
+        self._judged[key] = judged
+        band = judged.band_mps()
+        self._events.append(
+            f"path {self._name(k)} ramp {ramp.index} ({ramp.length_m:g} m at "
+            f"{ramp.angle_rad:+.2f} rad, mu={ramp.mu:g}): p={judged.probability:.2f}, "
+            + (
+                f"band {band[0]:.2f}-{band[1]:.2f} m/s"
+                if judged.traversable
+                else f"not traversable: {judged.reason}"
+            )
+        )
+        return judged
+
+    def _verdict(
+        self, k: int, ramp: RampAhead, s_m: float = math.nan, speed_mps: float = math.nan
+    ) -> RampJudgement:
+        """Returns the models' verdict on a ramp of path k judged from s_m at speed_mps (the
+        reach check needs both), asked afresh (`_judge` asks once and records it)."""
         prob = float(self.models.ramp_traversable(ramp.length_m, ramp.angle_rad, ramp.mu))
         # Not finite: treat as untraversable (never drive onto a ramp on a broken verdict).
         ok = math.isfinite(prob) and prob >= self.params.traversable_probability
@@ -1369,15 +1495,7 @@ class AdaptivePlanner:
                 reason = self._descent_conflict(k, ramp, hi)
             if reason:
                 ok = False
-        judged = RampJudgement(prob, ok, bound, upper, reason)
-        self._judged[key] = judged
-        band = judged.band_mps()
-        self._events.append(
-            f"path {self._name(k)} ramp {ramp.index} ({ramp.length_m:g} m at "
-            f"{ramp.angle_rad:+.2f} rad, mu={ramp.mu:g}): p={prob:.2f}, "
-            + (f"band {band[0]:.2f}-{band[1]:.2f} m/s" if ok else f"not traversable: {reason}")
-        )
-        return judged
+        return RampJudgement(prob, ok, bound, upper, reason)
 
     def _reach_conflict(
         self, k: int, ramp: RampAhead, lo_mps: float, s_m: float, speed_mps: float

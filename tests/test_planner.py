@@ -1080,11 +1080,47 @@ def test_on_split_mu_at_the_start_a_path_off_the_heading_ranks_last():
     planner(_obs(0.0, 0.0, 0.0, paths[0]))
     assert planner.active_path == 0
     assert any("start on split mu" in e for e in planner.decision_trace()["events"])
+    # Once: a replan made later (here by hand) is not undone by the start's ranking.
+    planner.active_path = 1
+    planner(_obs(0.0, 0.0, math.pi / 2, paths[1], t=0.02))
+    assert planner.active_path == 1
     # Facing "turn", it starts on it.
     facing = AdaptivePlanner(AnalyticModels(), PlannerParams(route_cost="time"))
     paths = _reset(facing, course)
     facing(_obs(0.0, 0.0, math.pi / 2, paths[1]))
     assert facing.active_path == 1
+
+
+class FlakyRampModels(AnalyticModels):
+    """Ramps traversable the first `yes` times asked (the route estimate at reset), then not
+    (a verdict that changed by the first tick)."""
+
+    def __init__(self, yes: int):
+        super().__init__()
+        self.yes = yes
+
+    def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
+        self.yes -= 1
+        return 1.0 if self.yes >= 0 else 0.0
+
+
+def test_a_replan_on_the_first_tick_is_not_undone_by_the_start_ranking():
+    spec = {
+        "name": "t",
+        "friction": 1.0,
+        "deviation_m": 2.0,
+        "walls": False,
+        "paths": [
+            {"name": "a", "waypoints": [[0, 0], [25, 0]], "ramps": [RAMP_UP, RAMP_DOWN]},
+            {"name": "b", "waypoints": [[0, 0], [0, 6], [25, 6], [25, 0]]},
+        ],
+        "zones": [{"friction": 0.01, "polygon": [[-3, -0.05], [0.3, -0.05], [0.3, -3], [-3, -3]]}],
+    }
+    planner = AdaptivePlanner(FlakyRampModels(yes=2), PlannerParams(route_cost="time"))
+    paths = _reset(planner, build_course(parse_course(spec)))
+    assert planner.active_path == 0
+    planner(_obs(0.0, 0.0, 0.0, paths[0]))  # a's climb is now refused: onto b, once
+    assert planner.active_path == 1 and planner.halted is None
 
 
 def test_params_with_applies_overrides_by_type_and_names_bad_ones():

@@ -604,6 +604,7 @@ class AdaptivePlanner:
         self._rejected: set[int] = set()
         self._aligned_ticks = 0
         self._first_tick = True
+        self._ranked_at_start = False
         self._held_ticks = 0
         self._runaway_ticks = 0
         self._last_speed_mps = 0.0
@@ -652,8 +653,10 @@ class AdaptivePlanner:
         fault = self._check_observation(obs)
         if fault:
             return self._fallback(obs, fault)
-        if self._first_tick and p.route_cost == "time" and len(self._paths) > 1:
-            self._rank_at_start(obs)
+        if not self._ranked_at_start:  # once: a replan re-enters this call on its tick
+            self._ranked_at_start = True
+            if p.route_cost == "time" and len(self._paths) > 1:
+                self._rank_at_start(obs)
         path_k = self.active_path
         path = self._paths[path_k]
         i = obs.path_index if self._index_shift < 0 else self._index_shift

@@ -1055,25 +1055,26 @@ def test_a_vehicle_pushed_faster_than_commanded_on_split_mu_stops(
     assert planner(_obs(5.1, 0.0, 0.0, path, v=0.0))[0] > 0.0
 
 
+def _open_course(paths: list[dict], zones: list[dict]) -> Course:
+    """Returns open ground on mu 1 (delta 2 m) with the given paths and zones."""
+    spec = {"name": "t", "friction": 1.0, "deviation_m": 2.0, "walls": False}
+    return build_course(parse_course({**spec, "paths": paths, "zones": zones}))
+
+
 def test_on_split_mu_at_the_start_a_path_off_the_heading_ranks_last():
     # "turn" starts 90 deg off the vehicle's heading and is predicted faster than
     # "straight" (no corner on ice); the start has one track on ice. By predicted time the
     # planner would pivot there; on split mu it keeps the path it faces.
-    spec = {
-        "name": "t",
-        "friction": 1.0,
-        "deviation_m": 2.0,
-        "walls": False,
-        "paths": [
+    course = _open_course(
+        [
             {"name": "straight", "waypoints": [[0, 0], [10, 0], [10, 10]]},
             {"name": "turn", "waypoints": [[0, 0], [0, 10], [10, 10]]},
         ],
-        "zones": [
+        [
             {"friction": 0.01, "polygon": [[-3, -0.05], [3, -0.05], [3, -3], [-3, -3]]},
             {"friction": 0.01, "polygon": [[7, -3], [13, -3], [13, 3], [7, 3]]},
         ],
-    }
-    course = build_course(parse_course(spec))
+    )
     planner = AdaptivePlanner(AnalyticModels(), PlannerParams(route_cost="time"))
     paths = _reset(planner, course)
     assert planner.active_path == 1  # by predicted time, at reset
@@ -1105,19 +1106,15 @@ class FlakyRampModels(AnalyticModels):
 
 
 def test_a_replan_on_the_first_tick_is_not_undone_by_the_start_ranking():
-    spec = {
-        "name": "t",
-        "friction": 1.0,
-        "deviation_m": 2.0,
-        "walls": False,
-        "paths": [
+    course = _open_course(
+        [
             {"name": "a", "waypoints": [[0, 0], [25, 0]], "ramps": [RAMP_UP, RAMP_DOWN]},
             {"name": "b", "waypoints": [[0, 0], [0, 6], [25, 6], [25, 0]]},
         ],
-        "zones": [{"friction": 0.01, "polygon": [[-3, -0.05], [0.3, -0.05], [0.3, -3], [-3, -3]]}],
-    }
+        [{"friction": 0.01, "polygon": [[-3, -0.05], [0.3, -0.05], [0.3, -3], [-3, -3]]}],
+    )
     planner = AdaptivePlanner(FlakyRampModels(yes=2), PlannerParams(route_cost="time"))
-    paths = _reset(planner, build_course(parse_course(spec)))
+    paths = _reset(planner, course)
     assert planner.active_path == 0
     planner(_obs(0.0, 0.0, 0.0, paths[0]))  # a's climb is now refused: onto b, once
     assert planner.active_path == 1 and planner.halted is None

@@ -68,8 +68,14 @@ def main() -> None:
     ap.add_argument("--rule", choices=("envelope", "table"), action="append", default=None)
     ap.add_argument("--friction", choices=("per_point", "lowest"), action="append", default=None)
     ap.add_argument("--course", type=Path, default=None, help="a course file instead")
+    ap.add_argument(
+        "--reset-dir", type=Path, default=None, help="only time reset on every course of DIR"
+    )
     args = ap.parse_args()
     models = LearnedSpeedModels.load(args.models)
+    if args.reset_dir is not None:
+        bench_reset_dir(models, args.reset_dir)
+        return
     if args.course is None:
         bench_reset(models, args.repeats)
         course = with_variant(load_course(course_path()), VARIANTS["walls"], args.mu)
@@ -104,6 +110,27 @@ def bench_reset(models: LearnedSpeedModels, repeats: int) -> None:
                 f"route cost {route_cost}): median {statistics.median(times) * 1e3:.1f} ms "
                 f"over {repeats}; {refused} unvouched stretch(es) found"
             )
+
+
+def bench_reset_dir(models: LearnedSpeedModels, folder: Path) -> None:
+    """Prints the median, p90 and max time of `reset` over the courses of a folder, for both
+    corner rules, run alternately course by course."""
+    times: dict[str, list[float]] = {"disc": [], "patch_distance": []}
+    for f in sorted(folder.glob("*.yaml")):
+        course = load_course(f)
+        paths = Simulation(course).paths
+        for rule, spent in times.items():
+            planner = AdaptivePlanner(models, PlannerParams(corner_rule=rule))
+            t0 = time.perf_counter()
+            planner.reset(course, paths)
+            spent.append(time.perf_counter() - t0)
+    for rule, spent in times.items():
+        ms = sorted(1e3 * t for t in spent)
+        print(
+            f"reset, corner rule {rule!r}, {len(ms)} courses of {folder}: median "
+            f"{statistics.median(ms):.1f} ms, p90 {ms[int(0.9 * (len(ms) - 1))]:.1f} ms, "
+            f"max {ms[-1]:.1f} ms"
+        )
 
 
 def bench(models: LearnedSpeedModels, course: Course, repeats: int, params: PlannerParams) -> None:

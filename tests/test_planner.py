@@ -190,8 +190,11 @@ def _grip_then_ice(corner_x: float, ice_from_x: float):  # type: ignore[no-untyp
     return _zoned([[0, 0], [corner_x, 0], [corner_x, 30]], ice)
 
 
-def _envelope_at(course, x: float, friction: str) -> float:  # type: ignore[no-untyped-def]
-    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(envelope_friction=friction))
+def _envelope_at(  # type: ignore[no-untyped-def]
+    course, x: float, friction: str, corner_rule: str = "patch_distance"
+) -> float:
+    params = PlannerParams(envelope_friction=friction, corner_rule=corner_rule)
+    planner = AdaptivePlanner(AnalyticModels(), params)
     (path,) = _reset(planner, course)
     planner._previous_mps = planner._target_mps = 2.0
     return _command_at(planner, path, x, 0.0, 2.0)
@@ -248,6 +251,22 @@ def test_ice_off_the_path_but_within_delta_of_a_corner_makes_it_a_corner_on_ice(
     # Beside a straight it changes nothing: no turn is taken there.
     beside = [[2, 0.5], [12, 0.5], [12, 1.2], [2, 1.2]]
     assert _envelope_at(_corner_course(beside), 3.0, "per_point") == 2.0
+
+
+def test_ice_within_delta_but_clear_of_a_narrower_corridor_is_not_met():
+    # Ice 1.41 m from the corner (within delta 1.5 m): a vehicle kept within 0.91 m of the
+    # path (1.41 m less the tyres' reach and the rings' spacing) never reaches it, and the
+    # analytic model allows the top speed on mu 1 in that corridor; "disc" takes the ice.
+    models = AnalyticModels()
+    v_ice = models.flat_max_speed(0.02, math.pi / 2, 1.5).value_mps
+    clear = [[21, -3], [24, -3], [24, -1], [21, -1]]
+    at = 20.0 - PlannerParams().envelope_reach_m
+    assert _envelope_at(_corner_course(clear), at, "per_point", "disc") <= v_ice + 1e-9
+    assert _envelope_at(_corner_course(clear), at, "per_point") == pytest.approx(2.0)
+    # 0.71 m from the corner the corridor short of it is 0.21 m: slower than the top speed,
+    # still faster than the ice's (0.3 m off both legs it is the ice's: the test above).
+    near = [[20.5, -3], [24, -3], [24, -0.5], [20.5, -0.5]]
+    assert v_ice + 0.3 < _envelope_at(_corner_course(near), at, "per_point") < 1.5
 
 
 @pytest.mark.parametrize(("ice_after_m", "on_ice"), [(0.5, True), (9.5, True), (12.0, False)])
@@ -415,9 +434,11 @@ def test_by_predicted_time_a_longer_path_on_grip_beats_a_corner_on_ice():
     assert 24.0 / 2.0 < long_s < short_s
 
 
-def test_route_cost_is_validated():
+def test_route_cost_and_corner_rule_are_validated():
     with pytest.raises(ValueError, match="route_cost"):
         PlannerParams(route_cost="length")
+    with pytest.raises(ValueError, match="corner_rule"):
+        PlannerParams(corner_rule="square")
 
 
 def test_a_switch_at_speed_onto_a_path_at_an_angle_brakes_first():

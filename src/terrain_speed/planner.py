@@ -57,6 +57,7 @@ import math
 from typing import Any, NamedTuple
 
 import numpy as np
+import shapely
 
 from terrain_speed.course import Course
 from terrain_speed.geometry import ResampledPath, wrap_angle
@@ -149,6 +150,10 @@ class PlannerParams:
     # 153 deg hairpin on mu 0.31 with mu 0.008 just outside it was taken at 1.7 m/s, and the
     # vehicle slid out across the ice (wide random course seed 107 no. 167).
     envelope_friction: str = "per_point"
+    # How a corner is judged on a low mu within delta of it (see `_corner_mus`): "disc" on
+    # that mu over the whole corridor; "patch_distance" (default, beyond that) at the faster
+    # of that and the floor's speed in a corridor that stops short of the patch.
+    corner_rule: str = "patch_distance"
     # Every distance to a turn or ramp is shortened by the pursuit horizon (pure pursuit
     # starts turning that far before a corner, and the flat trials entered their turn at a
     # steady speed) plus this much for the speed's lag behind a falling command. With 0.5 m
@@ -287,6 +292,8 @@ class PlannerParams:
                 f"runaway_excess_mps: {self.runaway_excess_mps} must be > 0 and "
                 f"runaway_stop_s: {self.runaway_stop_s} >= 0"
             )
+        if self.corner_rule not in ("disc", "patch_distance"):
+            raise ValueError(f"corner_rule: {self.corner_rule!r} is not 'disc' or 'patch_distance'")
         if self.route_cost not in ("time", "distance"):
             raise ValueError(f"route_cost: {self.route_cost!r} is not 'time' or 'distance'")
         if not self.route_step_m > 0.0:
@@ -484,6 +491,11 @@ def envelope_bound_mps(
     return math.sqrt(bound_mps * bound_mps + 2.0 * decel_mps2 * max(ahead_m - margin_m, 0.0))
 
 
+# From the vehicle's centre to its outermost tyre edge: half the effective track out, half
+# the wheelbase plus a wheel radius along (how far a yawed vehicle's tyres reach sideways).
+VEHICLE_WHEEL_REACH_M = math.hypot(0.5 * VEHICLE_TRACK_M, VEHICLE_HALF_LENGTH_M)
+CORNER_RING_M = 0.2  # the corner rule's sampling: rings this far apart
+MIN_CORRIDOR_M = 0.05  # the narrowest delta the flat data have
 SPLIT_MU_RATIO = 2.0  # one track on this many times the other's friction: split mu
 
 
@@ -1018,15 +1030,108 @@ class AdaptivePlanner:
         out = mus.copy()
         # A disc of radius `reach` about each corner point, on rings 0.2 m apart.
         ox, oy = [0.0], [0.0]
-        for r in np.linspace(0.0, reach, max(1, math.ceil(reach / 0.2)) + 1)[1:]:
-            a = np.linspace(0.0, 2.0 * math.pi, max(8, math.ceil(2.0 * math.pi * r / 0.2)), False)
+        for r in np.linspace(0.0, reach, max(1, math.ceil(reach / CORNER_RING_M)) + 1)[1:]:
+            a = np.linspace(
+                0.0, 2.0 * math.pi, max(8, math.ceil(2.0 * math.pi * r / CORNER_RING_M)), False
+            )
             ox.extend(r * np.cos(a))
             oy.extend(r * np.sin(a))
         x = path.points_m[corner, 0][:, None] + np.asarray(ox)[None, :]
         y = path.points_m[corner, 1][:, None] + np.asarray(oy)[None, :]
-        around = course.friction_at(x.ravel(), y.ravel()).reshape(x.shape).min(axis=1)
+        disc = course.friction_at(x.ravel(), y.ravel()).reshape(x.shape)
+        around = disc.min(axis=1)
         out[corner] = np.minimum(out[corner], around)
+        if p.corner_rule == "patch_distance":
+            turn = np.abs(ahead - behind)
+            exit_pts = math.ceil(reach / path.spacing_m)
+            for block in np.split(np.arange(corner.size), np.flatnonzero(np.diff(corner) > 1) + 1):
+                pts = corner[block]
+                # The path where the vehicle turns and leaves the turn: from the corner's
+                # first point to delta past its last (the stretch before it is passed).
+                line = shapely.LineString(path.points_m[pts[0] : pts[-1] + exit_pts + 1])
+                relief = self._patch_relief(
+                    float(mus[pts].min()),
+                    disc[block],
+                    x[block],
+                    y[block],
+                    line,
+                    float(turn[pts].max()),
+                )
+                if relief is not None:
+                    out[pts] = np.minimum(mus[pts], np.maximum(around[block], relief))
         return out
+
+    def _patch_relief(
+        self,
+        floor_mu: float,
+        disc: np.ndarray,
+        x: np.ndarray,
+        y: np.ndarray,
+        line: shapely.LineString,
+        turn_rad: float,
+    ) -> float | None:
+        """Returns the mu a corner may be judged on instead of the lowest within delta of it,
+        or None (the corner rule stands).
+
+        The flat trials vouch that at their speed for (mu, theta, d) the vehicle keeps
+        within d of the path. A corner whose lower mu within delta lies at least d from the
+        path where the vehicle turns and leaves the turn (its nearest sampled point, less
+        the wheels' reach from the centre and the disc's ring spacing) may so be taken at
+        the floor's speed for the corridor d: the vehicle never reaches the patch. It takes
+        the faster of that and the patch's speed over the whole corridor. The answer is a
+        mu between the two, the highest whose turn speed over the whole corridor is no
+        faster than the floor's over d at the corner's angle and up to 0.3 rad sharper (a
+        vehicle meeting it off-heading), so the envelope keeps one curve per mu."""
+        low = disc < floor_mu * (1.0 - _MU_TOL)
+        if not low.any():
+            return None
+        patch_mu = float(disc[low].min())
+        gap = float(shapely.distance(shapely.points(x[low], y[low]), line).min())
+        room = min(gap - VEHICLE_WHEEL_REACH_M - CORNER_RING_M, self._delta_flat_m)
+        if room < MIN_CORRIDOR_M:
+            return None
+        thetas = [min(math.pi, turn_rad + 0.1 * n) for n in range(4)]
+        stays = [self._flat_speed(floor_mu, t, room) for t in thetas]
+        if any(v is None for v in stays):
+            return None  # no trial vouches for the narrow corridor
+        limit = [float(v) for v in stays if v is not None]
+
+        def within(mu: float) -> bool:
+            return all(
+                (v := self._flat_speed(mu, t, self._delta_flat_m, vouched_only=False)) is not None
+                and v <= cap
+                for t, cap in zip(thetas, limit, strict=True)
+            )
+
+        if not limit[0] > (self._flat_speed(patch_mu, turn_rad, self._delta_flat_m, False) or 0.0):
+            return None
+        lo, hi = patch_mu, floor_mu
+        for _ in range(10):  # bisection in log mu
+            mid = math.sqrt(lo * hi)
+            lo, hi = (mid, hi) if within(mid) else (lo, mid)
+        return float(f"{lo:.3g}") if lo > patch_mu else None
+
+    def _flat_speed(
+        self, mu: float, turn_rad: float, delta_m: float, vouched_only: bool = True
+    ) -> float | None:
+        """Returns the flat network's adjusted speed at (mu, theta, delta), the mean of
+        `envelope_curve_repeats` draws clipped to [0, top speed]; None if it is not finite,
+        or (`vouched_only`) if no trial vouches for the turn or `flat_feasible` says no
+        speed is safe."""
+        p = self.params
+        preds = [
+            self.models.flat_max_speed(mu, turn_rad, delta_m)
+            for _ in range(max(1, p.envelope_curve_repeats))
+        ]
+        value = float(np.mean([q.value_mps for q in preds]))
+        if not math.isfinite(value):
+            return None
+        if vouched_only and not (
+            np.mean([q.vouched for q in preds]) >= 0.5
+            and self.models.flat_feasible(mu, turn_rad, delta_m) >= p.feasible_probability
+        ):
+            return None
+        return min(max(value, 0.0), p.top_speed_mps)
 
     def _turn_mus(self, mus: np.ndarray, s_m: np.ndarray) -> np.ndarray:
         """Returns, per point of a path, the friction its turn is judged on: the lowest mu

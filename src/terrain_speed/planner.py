@@ -1017,7 +1017,9 @@ class AdaptivePlanner:
         """Returns `mus` lowered, at the points of a corner (the path's heading changes by
         more than `alignment_eps_rad` within a pursuit horizon either side), to the lowest mu
         within the centre's allowance (plus half a track) of the point: a flat trial vouches
-        for a turn on one mu wherever the vehicle may go while taking it."""
+        for a turn on one mu wherever the vehicle may go while taking it. With `corner_rule`
+        "patch_distance" a corner whose lower mu lies clear of a narrower corridor is judged
+        on the mu `_patch_relief` gives instead."""
         p = self.params
         w = max(1, round(p.pursuit.horizon_m / path.spacing_m))
         h = np.unwrap(path.heading_rad)
@@ -1109,7 +1111,10 @@ class AdaptivePlanner:
         for _ in range(10):  # bisection in log mu
             mid = math.sqrt(lo * hi)
             lo, hi = (mid, hi) if within(mid) else (lo, mid)
-        return float(f"{lo:.3g}") if lo > patch_mu else None
+        if not lo > patch_mu:
+            return None
+        scale = 10.0 ** (2 - math.floor(math.log10(lo)))  # three significant digits, down
+        return max(patch_mu, math.floor(lo * scale) / scale)
 
     def _flat_speed(
         self, mu: float, turn_rad: float, delta_m: float, vouched_only: bool = True

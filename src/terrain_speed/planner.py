@@ -282,6 +282,8 @@ class PlannerParams:
             ("alignment_reference", ("pursuit", "path")),
             ("turn_reference", ("yaw", "yaw_and_path")),
             ("envelope_friction", ("lowest", "per_point")),
+            ("corner_rule", ("disc", "patch_distance")),
+            ("route_cost", ("distance", "time")),
         ):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}: {getattr(self, name)!r} is not one of {allowed}")
@@ -292,10 +294,6 @@ class PlannerParams:
                 f"runaway_excess_mps: {self.runaway_excess_mps} must be > 0 and "
                 f"runaway_stop_s: {self.runaway_stop_s} >= 0"
             )
-        if self.corner_rule not in ("disc", "patch_distance"):
-            raise ValueError(f"corner_rule: {self.corner_rule!r} is not 'disc' or 'patch_distance'")
-        if self.route_cost not in ("time", "distance"):
-            raise ValueError(f"route_cost: {self.route_cost!r} is not 'time' or 'distance'")
         if not self.route_step_m > 0.0:
             raise ValueError(f"route_step_m: {self.route_step_m} must be > 0")
         if not 0.0 <= self.misaligned_ramp_share <= 1.0:

@@ -8,7 +8,10 @@ Run: .venv/bin/python benchmarks/bench_planner.py [--models DIR] [--repeats 5]
 2. Share: the same closed-loop run with the planner timed inside the loop; the planner's
    share is its time over the run's wall time.
 3. Reset (once per run: the mu map, ramp sensing and the search for unvouched turns), on the
-   same course at mu 0.09 and at mu 0.005 (below the trained mu: every turn is checked).
+   same course at mu 0.09 and at mu 0.005 (below the trained mu: every turn is checked), for
+   both route costs; then with the turn-speed curves' flat queries batched (the default) and
+   asked one at a time, side by side, also under the mu-noise fault (`--noise-repeats`),
+   where every sensed point has its own mu and so its own curve.
 All in one process, on the same course (case study, mu = 0.09, walls variant, or `--course
 FILE`), for each reaction rule (`--rule`, default both: "envelope", the default, and the
 paper's "table") and, for the envelope, each `--friction` (`envelope_friction`; default
@@ -23,11 +26,13 @@ import dataclasses
 import statistics
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from terrain_speed.casestudy import VARIANTS, course_path, with_variant
 from terrain_speed.course import Course, load_course
+from terrain_speed.faults import SensedCourse
 from terrain_speed.planner import AdaptivePlanner, PlannerParams
 from terrain_speed.sim import Observation, Simulation
 from terrain_speed.speed_models import LearnedSpeedModels
@@ -64,6 +69,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--models", type=Path, default=None)
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--noise-repeats", type=int, default=1, help="resets under mu-noise 0.5")
     ap.add_argument("--mu", type=float, default=0.09)
     ap.add_argument("--rule", choices=("envelope", "table"), action="append", default=None)
     ap.add_argument("--friction", choices=("per_point", "lowest"), action="append", default=None)
@@ -78,6 +84,7 @@ def main() -> None:
         return
     if args.course is None:
         bench_reset(models, args.repeats)
+        bench_reset_batching(models, args.repeats, args.noise_repeats)
         course = with_variant(load_course(course_path()), VARIANTS["walls"], args.mu)
     else:
         course = load_course(args.course)
@@ -110,6 +117,47 @@ def bench_reset(models: LearnedSpeedModels, repeats: int) -> None:
                 f"route cost {route_cost}): median {statistics.median(times) * 1e3:.1f} ms "
                 f"over {repeats}; {refused} unvouched stretch(es) found"
             )
+
+
+class OneQueryAtATime:
+    """Speed models without their batched flat queries: the planner falls back to one call
+    per query (what every turn-speed curve cost before `flat_max_speed_many`)."""
+
+    def __init__(self, models: LearnedSpeedModels):
+        self.models = models
+
+    def __getattr__(self, name: str) -> Any:
+        if name.endswith("_many"):
+            raise AttributeError(name)
+        return getattr(self.models, name)
+
+
+def bench_reset_batching(models: LearnedSpeedModels, repeats: int, noise_repeats: int) -> None:
+    """Prints the median time of `reset` with the flat queries batched and one at a time,
+    run alternately, on the case study at mu 0.09 and 0.005 and under mu-noise 0.5."""
+    base = load_course(course_path())
+    courses = {f"mu={mu:g}": with_variant(base, VARIANTS["walls"], mu) for mu in (0.09, 0.005)}
+    for label, course in [*courses.items(), ("mu=0.09, mu-noise 0.5", None)]:
+        n = repeats if course is not None else noise_repeats
+        paths = Simulation(course or courses["mu=0.09"]).paths
+        times: dict[str, list[float]] = {"batched": [], "one at a time": []}
+        curves = {}
+        for _ in range(n):
+            for how, spent in times.items():
+                # Under mu-noise each reset reads the same noisy map (a fresh, same-seed one).
+                sensed = course or SensedCourse(courses["mu=0.09"], 0.5, np.random.default_rng(0))
+                planner = AdaptivePlanner(
+                    models if how == "batched" else OneQueryAtATime(models), PlannerParams()
+                )
+                t0 = time.perf_counter()
+                planner.reset(sensed, paths)  # type: ignore[arg-type]
+                spent.append(time.perf_counter() - t0)
+                curves[how] = len(planner._curves)
+        print(
+            f"reset ({label}): batched {statistics.median(times['batched']) * 1e3:.1f} ms, "
+            f"one at a time {statistics.median(times['one at a time']) * 1e3:.1f} ms, "
+            f"median of {n}; {curves['batched']} / {curves['one at a time']} turn-speed curves"
+        )
 
 
 def bench_reset_dir(models: LearnedSpeedModels, folder: Path) -> None:

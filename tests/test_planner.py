@@ -269,6 +269,47 @@ def test_ice_within_delta_but_clear_of_a_narrower_corridor_is_not_met():
     assert v_ice + 0.3 < _envelope_at(_corner_course(near), at, "per_point") < 1.5
 
 
+class _OneQueryAtATime:
+    """The shipped models without their batched flat queries (`*_many`)."""
+
+    def __init__(self, models):  # type: ignore[no-untyped-def]
+        self.models = models
+
+    def __getattr__(self, name: str):  # type: ignore[no-untyped-def]
+        if name.endswith("_many"):
+            raise AttributeError(name)
+        return getattr(self.models, name)
+
+
+def test_batched_turn_curves_plan_what_one_query_at_a_time_plans():
+    # The planner asks a turn curve's 584 flat queries in one batch where the models offer
+    # it (`flat_max_speed_many`); the noise draws are the same, so is every command.
+    from terrain_speed.speed_models import LearnedSpeedModels
+
+    course = _corner_course([[20.5, -3], [24, -3], [24, -0.5], [20.5, -0.5]])
+    curves, commands = [], []
+    for models in (LearnedSpeedModels.load(), _OneQueryAtATime(LearnedSpeedModels.load())):
+        planner = AdaptivePlanner(models, PlannerParams())
+        (path,) = _reset(planner, course)
+        planner._previous_mps = planner._target_mps = 2.0
+        commands.append([_command_at(planner, path, x, 0.0, 2.0) for x in (12.0, 16.0, 19.0)])
+        curves.append(planner._curves)
+    assert len(curves[0]) > 1 and curves[0].keys() == curves[1].keys()
+    for mu, curve in curves[0].items():
+        for mine, theirs in zip(curve, curves[1][mu], strict=True):
+            np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-12)
+    assert min(commands[0]) < 1.0  # the corner's speed is in play
+    np.testing.assert_allclose(commands[0], commands[1], rtol=0, atol=1e-9)
+    # Each angle's repeats are its own: on noise-free models the curve is the model's.
+    analytic = AnalyticModels()
+    planner = AdaptivePlanner(analytic, PlannerParams())
+    _reset(planner, course)
+    curve = planner._turn_curve(0.3)
+    assert curve is not None
+    expected = [analytic.flat_max_speed(0.3, t, planner._delta_flat_m).value_mps for t in curve[0]]
+    np.testing.assert_allclose(curve.speed_mps, np.minimum.accumulate(expected), atol=1e-12)
+
+
 @pytest.mark.parametrize(("ice_after_m", "on_ice"), [(0.5, True), (9.5, True), (12.0, False)])
 def test_a_corner_on_grip_is_taken_at_the_ices_speed_when_ice_follows_it(ice_after_m, on_ice):
     # Ice within its look-ahead (10 m at mu 0.02 here) after the corner at (10, 0) makes it

@@ -100,6 +100,47 @@ def test_fast_query_equals_batched_formula(models: LearnedSpeedModels, name: str
     assert pred.std_mps > 0
 
 
+@pytest.mark.parametrize(
+    ("mu", "delta_m"),
+    [
+        (0.09, 1.5),  # in the trained box
+        (0.004, 1.5),  # mu below trained: scaled, partly unvouched
+        (3.0, 0.01),  # mu above and delta below trained: clamped, slowest speed
+        (0.5, 20.0),  # delta above trained: clamped
+    ],
+)
+def test_batched_flat_queries_equal_one_call_per_turn(mu: float, delta_m: float) -> None:
+    """`flat_max_speed_many` and `flat_feasible_many` answer what one call per turn answers,
+    from the same noise draws (turns beyond the trained 165 degrees and negative ones too)."""
+    turns = np.concatenate([np.linspace(-math.pi, math.pi, 37), [math.radians(170)] * 3])
+    one, many = LearnedSpeedModels.load(), LearnedSpeedModels.load()
+    single = [one.flat_max_speed(mu, float(t), delta_m) for t in turns]
+    batch = many.flat_max_speed_many(mu, turns, delta_m)
+    for field in ("value_mps", "mean_mps", "std_mps"):
+        expected = np.array([getattr(q, field) for q in single])
+        np.testing.assert_allclose(getattr(batch, field), expected, rtol=0, atol=1e-12)
+    assert batch.vouched.tolist() == [q.vouched for q in single]
+    expected_p = [one.flat_feasible(mu, float(t), delta_m) for t in turns]
+    np.testing.assert_allclose(
+        many.flat_feasible_many(mu, turns, delta_m), expected_p, rtol=0, atol=1e-12
+    )
+    # Both streams are where one call per turn leaves them: the next answers agree too.
+    assert many.flat_max_speed(mu, 0.3, delta_m) == one.flat_max_speed(mu, 0.3, delta_m)
+
+
+def test_batched_flat_queries_refuse_what_single_queries_refuse(
+    models: LearnedSpeedModels,
+) -> None:
+    with pytest.raises(ValueError, match="finite"):
+        models.flat_max_speed_many(0.5, np.array([0.1, math.nan]), 1.0)
+    with pytest.raises(ValueError):
+        models.flat_max_speed_many(0.0, np.array([0.1]), 1.0)
+    with pytest.raises(ValueError, match="finite"):
+        models.flat_feasible_many(0.5, np.array([math.inf]), 1.0)
+    with pytest.raises(ValueError):
+        models.flat_feasible_many(0.5, np.array([0.1]), 0.0)
+
+
 def test_flat_feasible_marks_the_turns_no_tested_speed_kept_within_delta(
     models: LearnedSpeedModels,
 ) -> None:

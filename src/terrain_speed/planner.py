@@ -63,7 +63,7 @@ from terrain_speed.course import Course
 from terrain_speed.geometry import ResampledPath, wrap_angle
 from terrain_speed.pursuit import PursuitParams, intermediate_goal_index, yaw_rate_radps
 from terrain_speed.sim import Observation
-from terrain_speed.speed_interface import SpeedModels, SpeedPrediction
+from terrain_speed.speed_interface import SpeedModels, SpeedPrediction, SpeedPredictions
 from terrain_speed.vehicle import VehicleParams
 
 # Names of the bound that set a tick's commanded speed (the trace's `bound` column).
@@ -1122,19 +1122,36 @@ class AdaptivePlanner:
         or (`vouched_only`) if no trial vouches for the turn or `flat_feasible` says no
         speed is safe."""
         p = self.params
-        preds = [
-            self.models.flat_max_speed(mu, turn_rad, delta_m)
-            for _ in range(max(1, p.envelope_curve_repeats))
-        ]
-        value = float(np.mean([q.value_mps for q in preds]))
+        preds = self._flat_repeats(mu, np.array([turn_rad]), delta_m)
+        value = float(preds.value_mps[0])
         if not math.isfinite(value):
             return None
         if vouched_only and not (
-            np.mean([q.vouched for q in preds]) >= 0.5
+            preds.vouched[0] >= 0.5
             and self.models.flat_feasible(mu, turn_rad, delta_m) >= p.feasible_probability
         ):
             return None
         return min(max(value, 0.0), p.top_speed_mps)
+
+    def _flat_repeats(self, mu: float, turns_rad: np.ndarray, delta_m: float) -> SpeedPredictions:
+        """Returns the flat network's predictions at (mu, theta, delta) for every theta,
+        each the mean over `envelope_curve_repeats` draws (`vouched`: the share vouched),
+        asked in one batch where the models offer `flat_max_speed_many`."""
+        reps = max(1, self.params.envelope_curve_repeats)
+        turns = np.repeat(np.asarray(turns_rad, dtype=float), reps)
+        many = getattr(self.models, "flat_max_speed_many", None)
+        if callable(many):
+            preds: SpeedPredictions = many(mu, turns, delta_m)
+        else:
+            preds = SpeedPredictions.stack(
+                [self.models.flat_max_speed(mu, float(t), delta_m) for t in turns]
+            )
+        return SpeedPredictions(
+            *(
+                np.asarray(a, dtype=float).reshape(-1, reps).mean(axis=1)
+                for a in (preds.value_mps, preds.mean_mps, preds.std_mps, preds.vouched)
+            )
+        )
 
     def _turn_mus(self, mus: np.ndarray, s_m: np.ndarray) -> np.ndarray:
         """Returns, per point of a path, the friction its turn is judged on: the lowest mu
@@ -1511,27 +1528,27 @@ class AdaptivePlanner:
         if curve is None:
             step = self.params.envelope_theta_step_rad
             grid = np.linspace(0.0, math.pi, round(math.pi / step) + 1)
-            reps = max(1, self.params.envelope_curve_repeats)
-            preds = [
-                [self.models.flat_max_speed(mu, float(t), self._delta_flat_m) for _ in range(reps)]
-                for t in grid
-            ]
-            value = np.array([np.mean([q.value_mps for q in row]) for row in preds])
+            preds = self._flat_repeats(mu, grid, self._delta_flat_m)
+            value = preds.value_mps
             if not np.all(np.isfinite(value)):
                 return None  # a broken model: the caller falls back (not cached: asked again)
             value = np.minimum.accumulate(np.clip(value, 0.0, self.params.top_speed_mps))
-            vouched = np.array([np.mean([q.vouched for q in row]) >= 0.5 for row in preds])
-            feasible = np.array(
-                [self.models.flat_feasible(mu, float(t), self._delta_flat_m) for t in grid]
-            )
+            many = getattr(self.models, "flat_feasible_many", None)
+            if callable(many):
+                feasible = np.asarray(many(mu, grid, self._delta_flat_m), dtype=float)
+            else:
+                feasible = np.array(
+                    [self.models.flat_feasible(mu, float(t), self._delta_flat_m) for t in grid]
+                )
             if not np.all(np.isfinite(feasible)):
                 return None
+            vouched = (preds.vouched >= 0.5) & (feasible >= self.params.feasible_probability)
             curve = TurnCurve(
                 grid,
                 value,
-                np.array([np.mean([q.mean_mps for q in row]) for row in preds]),
-                np.array([np.mean([q.std_mps for q in row]) for row in preds]),
-                np.logical_and.accumulate(vouched & (feasible >= self.params.feasible_probability)),
+                preds.mean_mps,
+                preds.std_mps,
+                np.logical_and.accumulate(vouched),
                 feasible,
             )
             self._curves[mu] = curve

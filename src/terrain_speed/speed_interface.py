@@ -7,7 +7,10 @@ implements it with numpy networks, and tests may implement it with plain functio
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from typing import Protocol
+
+import numpy as np
 
 
 @dataclasses.dataclass(frozen=True)
@@ -30,6 +33,26 @@ class SpeedPrediction:
     in_domain: bool = True
     note: str = ""
     vouched: bool = True
+
+
+@dataclasses.dataclass(frozen=True)
+class SpeedPredictions:
+    """Many `SpeedPrediction`s as arrays, one entry per query (notes left out)."""
+
+    value_mps: np.ndarray
+    mean_mps: np.ndarray
+    std_mps: np.ndarray
+    vouched: np.ndarray
+
+    @classmethod
+    def stack(cls, preds: Sequence[SpeedPrediction]) -> SpeedPredictions:
+        """Returns the predictions of a sequence of single queries as arrays."""
+        return cls(
+            np.array([q.value_mps for q in preds], dtype=float),
+            np.array([q.mean_mps for q in preds], dtype=float),
+            np.array([q.std_mps for q in preds], dtype=float),
+            np.array([q.vouched for q in preds], dtype=bool),
+        )
 
 
 class SpeedModels(Protocol):

@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 
 from terrain_speed.artifacts import ProblemError, sha256_file, write_atomic
-from terrain_speed.speed_interface import SpeedPrediction
+from terrain_speed.speed_interface import SpeedPrediction, SpeedPredictions
 
 # 2: the model set gained `uphill_max` (version 1 sets have four networks; retrain them).
 # 3: the model set gained `flat_feasible` (version 2 sets have five networks).
@@ -650,6 +650,53 @@ class LearnedSpeedModels:
 
     def flat_max_speed(self, mu: float, turn_rad: float, delta_m: float) -> SpeedPrediction:
         """Returns mean - m*sigma of the flat network's max safe speed (section V-B-2, V-D)."""
+        mu, turn, delta_m, scale, floor, notes = self._flat_clamp(mu, turn_rad, delta_m)
+        mean, std = self._samplers["flat"].mean_std(math.log10(mu), turn, math.log10(delta_m))
+        value = (self._flat_lo if floor else mean - self._multiple * std) * scale
+        # Scaled below the slowest speed any trial drove, no trial vouches for the floor.
+        vouched = scale == 1.0 or value >= self._flat_lo
+        if not vouched:
+            notes.append(f"{value:.3f} m/s < slowest trained {self._flat_lo:g}: unvouched")
+        value = min(max(value, self._flat_lo), self._flat_hi)
+        mean = min(max(mean, self._flat_lo), self._flat_hi)
+        if notes:
+            return SpeedPrediction(value, mean, std, False, "; ".join(notes), vouched)
+        return SpeedPrediction(value, mean, std)
+
+    def flat_max_speed_many(
+        self, mu: float, turn_rads: np.ndarray, delta_m: float
+    ) -> SpeedPredictions:
+        """Returns `flat_max_speed(mu, t, delta_m)` for every t of `turn_rads` in one batched
+        pass, from the same noise draws in the same order as one call per turn (a turn-speed
+        curve asks hundreds; the notes are left out: ask one turn for its note)."""
+        turns = np.abs(np.asarray(turn_rads, dtype=float).ravel())
+        if not np.all(np.isfinite(turns)):
+            raise ValueError(f"flat_max_speed_many: turn_rads {turn_rads}: must be finite")
+        mu, _, delta_m, scale, floor_all, _ = self._flat_clamp(mu, 0.0, delta_m)
+        turn_hi = self._flat_box[1][1]
+        sharp = turns > turn_hi * (1 + _DOMAIN_TOL)
+        floor = sharp | floor_all
+        turns = np.where(sharp, turn_hi, turns)
+        feats = np.column_stack(
+            [np.full(turns.size, math.log10(mu)), turns, np.full(turns.size, math.log10(delta_m))]
+        )
+        mean, std = self._samplers["flat"].mean_std_many(feats)
+        value = np.where(floor, self._flat_lo, mean - self._multiple * std) * scale
+        vouched = np.full(turns.size, scale == 1.0) | (value >= self._flat_lo)
+        return SpeedPredictions(
+            np.clip(value, self._flat_lo, self._flat_hi),
+            np.clip(mean, self._flat_lo, self._flat_hi),
+            std,
+            vouched,
+        )
+
+    def _flat_clamp(
+        self, mu: float, turn_rad: float, delta_m: float
+    ) -> tuple[float, float, float, float, bool, list[str]]:
+        """Returns the flat query's mu, turn magnitude and delta clamped to the trained box,
+        the speed's scale below the trained mu, whether the slowest speed is forced (a turn
+        sharper or a delta tighter than trained), and the notes; raises ValueError on inputs
+        no query allows."""
         if (
             not (math.isfinite(mu) and math.isfinite(turn_rad) and math.isfinite(delta_m))
             or mu <= 0
@@ -682,17 +729,7 @@ class LearnedSpeedModels:
         elif delta_m > delta_hi * (1 + _DOMAIN_TOL):
             notes.append(f"delta {delta_m:g} m above trained {delta_hi:g}: clamped")
             delta_m = delta_hi
-        mean, std = self._samplers["flat"].mean_std(math.log10(mu), turn, math.log10(delta_m))
-        value = (self._flat_lo if floor else mean - self._multiple * std) * scale
-        # Scaled below the slowest speed any trial drove, no trial vouches for the floor.
-        vouched = scale == 1.0 or value >= self._flat_lo
-        if not vouched:
-            notes.append(f"{value:.3f} m/s < slowest trained {self._flat_lo:g}: unvouched")
-        value = min(max(value, self._flat_lo), self._flat_hi)
-        mean = min(max(mean, self._flat_lo), self._flat_hi)
-        if notes:
-            return SpeedPrediction(value, mean, std, False, "; ".join(notes), vouched)
-        return SpeedPrediction(value, mean, std)
+        return mu, turn, delta_m, scale, floor, notes
 
     def flat_feasible(self, mu: float, turn_rad: float, delta_m: float) -> float:
         """Returns the mean over K noisy copies of the probability that some tested speed
@@ -711,6 +748,27 @@ class LearnedSpeedModels:
         delta_m = min(max(delta_m, delta_lo), delta_hi)
         sampler = self._samplers["flat_feasible"]
         return sampler.mean_std(math.log10(mu), turn, math.log10(delta_m))[0]
+
+    def flat_feasible_many(self, mu: float, turn_rads: np.ndarray, delta_m: float) -> np.ndarray:
+        """Returns `flat_feasible(mu, t, delta_m)` for every t of `turn_rads` in one batched
+        pass, from the same noise draws in the same order as one call per turn."""
+        turns = np.abs(np.asarray(turn_rads, dtype=float).ravel())
+        _check_finite("flat_feasible_many", mu=mu, delta_m=delta_m)
+        if not np.all(np.isfinite(turns)):
+            raise ValueError(f"flat_feasible_many: turn_rads {turn_rads}: must be finite")
+        if mu <= 0 or delta_m <= 0:
+            raise ValueError(f"flat_feasible: mu={mu}, delta_m={delta_m}: must be > 0")
+        (mu_lo, mu_hi), (turn_lo, turn_hi), (delta_lo, delta_hi) = self._feasible_box
+        mu = min(max(mu, mu_lo), mu_hi)
+        delta_m = min(max(delta_m, delta_lo), delta_hi)
+        feats = np.column_stack(
+            [
+                np.full(turns.size, math.log10(mu)),
+                np.clip(turns, turn_lo, turn_hi),
+                np.full(turns.size, math.log10(delta_m)),
+            ]
+        )
+        return self._samplers["flat_feasible"].mean_std_many(feats)[0]
 
     def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
         """Returns the mean over K noisy copies of the traversability probability (V-C-2)."""

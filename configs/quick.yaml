@@ -14,3 +14,10 @@ stopping:
   mu: [1.0, 0.2, 0.04, 0.009]
   speed_mps: 2.0
   max_time_s: 60.0
+patch:  # 1 turn x 1 patch mu x 1 floor mu x 2 sizes x 3 speeds = 6 trials
+  turn_deg: [90]
+  mu: [0.02]
+  floor_mu: [1.0]
+  patch_m: [1.0, 3.0]
+  speed_mps: [0.4, 1.2, 2.0]
+  delta_m: 4.0

@@ -259,6 +259,7 @@ def test_the_example_course_passes_validation(tmp_path):
     assert result.exit_code == 0, result.output
 
 
+_TRIAL = ["trial", "--mu", "0.5", "--turn-deg", "90", "--speed", "1"]
 OPTION_CASES: list[tuple[list[str], tuple[str, ...]]] = [
     (["trial", "--mu", "0", "--turn-deg", "90", "--speed", "1"], ("--mu",)),
     (["trial", "--mu", "2", "--turn-deg", "90", "--speed", "1"], ("--mu",)),
@@ -269,6 +270,9 @@ OPTION_CASES: list[tuple[list[str], tuple[str, ...]]] = [
     (["trial", "--mu", "0.5", "--turn-deg", "90", "--speed", "0"], ("--speed",)),
     (["trial", "--mu", "0.5", "--turn-deg", "90", "--speed", "fast"], ("--speed",)),
     (["trial", "--mu", "0.5", "--turn-deg", "90", "--speed", "1", "--delta", "-1"], ("--delta",)),
+    ([*_TRIAL, "--patch-mu", "0"], ("--patch-mu",)),
+    ([*_TRIAL, "--patch-mu", "nan"], ("--patch-mu",)),
+    ([*_TRIAL, "--patch-mu", "0.02", "--patch-m", "9"], ("--patch-m",)),
     (
         ["ramp-trial", "--mu", "0.5", "--length-m", "1", "--angle-rad", "1.5", "--speed", "1"],
         ("--angle-rad",),

@@ -15,9 +15,12 @@ import pytest
 
 from terrain_speed.sweep import (
     INPUT_COLUMNS,
+    KINDS,
+    MODEL_KINDS,
     GridError,
     StoreError,
     SweepSettings,
+    grid_dict,
     load_grid,
     load_sweep,
     parse_grid,
@@ -79,7 +82,7 @@ def test_seed_grids_widen_the_papers():
 
 
 def test_quick_preset_is_small_and_repo_copies_match():
-    for kind in ("flat", "ramp", "stopping"):
+    for kind in KINDS:
         assert 1 <= len(load_grid(kind, preset="quick").trials()) <= 40
     for name in ("seed", "paper", "quick"):
         assert (ROOT / "configs" / f"{name}.yaml").read_text() == preset_path(name).read_text()
@@ -140,6 +143,27 @@ def test_store_round_trip_and_corruption_is_detected(tmp_path):
     pq.write_table(t2.replace_schema_metadata(t.schema.metadata), tmp_path / "bad.parquet")
     with pytest.raises(StoreError, match="bad.parquet.*checksum mismatch"):
         read_table(tmp_path / "bad.parquet")
+
+
+def test_a_patch_sweep_runs_every_trial_of_its_grid(tmp_path):
+    grid = load_grid("patch", preset="quick")
+    summary = run_sweep("patch", grid, tmp_path, SweepSettings(workers=1, progress=False))
+    assert summary.ran == len(grid.trials()) == 6
+    table, meta = load_sweep(tmp_path, "patch")
+    assert set(table.schema.names) >= {*INPUT_COLUMNS["patch"], "seed", "max_deviation_m"}
+    rows = {(r["patch_m"], r["speed_mps"]): r for r in table.to_pylist()}
+    assert all(not r["error"] for r in rows.values())
+    # The larger patch is the harder one at speed (1 m and 3 m half-size, 2 m/s).
+    assert rows[(3.0, 2.0)]["max_deviation_m"] > rows[(1.0, 2.0)]["max_deviation_m"]
+    assert "patch" not in MODEL_KINDS and meta["kind"] == "patch"
+    from terrain_speed.label_plots import plot_all
+
+    (fig,) = plot_all(tmp_path, tmp_path / "fig")
+    assert fig.name == "patch_deviation_floor_mu1.png" and fig.stat().st_size > 10_000
+    with pytest.raises(GridError, match="no 'patch' section"):
+        load_grid("patch", preset="paper")  # the paper ran no patch trials
+    with pytest.raises(GridError, match="patch.patch_m: 0.0 is outside"):
+        parse_grid("patch", {**grid_dict(grid), "patch_m": [0.0]})
 
 
 def test_a_trial_that_raises_becomes_an_error_row():
@@ -258,7 +282,7 @@ def test_cli_rejects_bad_sweep_requests_in_one_line_each(tmp_path):
     r = runner.invoke(app, ["sweep", "flat", "--out", str(tmp_path)])
     assert r.exit_code == 2 and "error: give exactly one of --preset and --grid" in r.stderr
     r = runner.invoke(app, ["sweep", "slope", "--preset", "quick", "--out", str(tmp_path)])
-    assert r.exit_code == 2 and "is not one of flat, ramp, stopping" in r.stderr
+    assert r.exit_code == 2 and "is not one of flat, ramp, stopping, patch" in r.stderr
     r = runner.invoke(app, ["sweep", "flat", "--preset", "big", "--out", str(tmp_path)])
     assert r.exit_code == 2 and "--preset: 'big'" in r.stderr
     (tmp_path / "flat.parquet").write_bytes(b"PAR1 not really")

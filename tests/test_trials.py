@@ -8,7 +8,7 @@ import numpy as np
 
 from terrain_speed.baselines import ConstantSpeed
 from terrain_speed.sim import LoopParams, Simulation
-from terrain_speed.trials import FlatTrial, RampTrial, run_trial
+from terrain_speed.trials import FlatTrial, PatchTrial, RampTrial, run_trial
 
 
 def test_flat_trial_course_is_leg_turn_leg():
@@ -16,6 +16,28 @@ def test_flat_trial_course_is_leg_turn_leg():
     wp = course.paths[0].waypoints_m
     assert np.allclose(wp, [[0.0, 0.0], [15.0, 0.0], [15.0, 15.0]])
     assert not course.spec.walls and course.deviation_m == 4.0
+
+
+def test_patch_trial_course_puts_the_corner_on_a_square_patch():
+    course = PatchTrial(math.radians(90), 0.02, 0.5, 1.0, 1.0).course()
+    assert np.allclose(course.paths[0].waypoints_m, FlatTrial(math.radians(90), 0.5, 1.0).course()
+                       .paths[0].waypoints_m)  # fmt: skip
+    x = np.array([15.0, 14.1, 15.9, 15.0, 13.9, 16.1, 15.0])
+    y = np.array([0.0, -0.9, 0.9, 0.9, 0.0, 0.0, 1.1])
+    assert course.friction_at(x, y).tolist() == [0.02] * 4 + [0.5] * 3
+
+
+def test_a_corner_on_a_small_patch_is_left_within_about_the_patchs_size():
+    # On a patch of mu 0.02 the vehicle slides on and regains the floor's grip once off it;
+    # on mu 0.02 everywhere, at the same 1.2 m/s, it never gets back to the path (MuJoCo).
+    turn = math.radians(90)
+    loop = LoopParams(record_traces=False)
+    small = run_trial(PatchTrial(turn, 0.02, 0.5, 1.0, 1.2), loop=loop)
+    larger = run_trial(PatchTrial(turn, 0.02, 0.5, 3.0, 1.2), loop=loop)
+    everywhere = run_trial(FlatTrial(turn, 0.02, 1.2), loop=loop)
+    assert small.reached_goal and small.max_deviation_m < 1.5
+    assert larger.max_deviation_m > small.max_deviation_m + 1.0
+    assert everywhere.max_deviation_m > 4.0
 
 
 def test_descending_ramp_trial_starts_raised_and_ends_on_the_ground():

@@ -1,4 +1,5 @@
-"""Figures of the labels: max safe speed vs turn angle (the paper's Fig. 4), ramp outcome map."""
+"""Figures of the sweeps: max safe speed vs turn angle (the paper's Fig. 4), the ramp outcome
+map, and the patch trials' deviation vs speed."""
 
 from __future__ import annotations
 
@@ -122,6 +123,50 @@ def plot_ramp_outcomes(rows: Sequence[dict[str, Any]]) -> Figure:
     return fig
 
 
+def plot_patch_deviation(rows: Sequence[dict[str, Any]], floor_mu: float) -> Figure:
+    """Returns the patch trials on one floor mu: a panel per (patch mu, turn), the maximum
+    deviation vs speed, a line per patch half-size (dotted: that half-size); a cross marks a
+    trial that failed (stalled, flipped or never reached the goal)."""
+    rows = [r for r in rows if r["floor_mu"] == floor_mu]
+    mus = sorted({r["mu"] for r in rows})
+    turns = sorted({r["turn_deg"] for r in rows})
+    sizes = sorted({r["patch_m"] for r in rows})
+    fig, axes = plt.subplots(
+        len(mus), len(turns), figsize=(2.3 * len(turns) + 1, 2.0 * len(mus) + 1),
+        sharex=True, sharey=True, squeeze=False,
+    )  # fmt: skip
+    colours = plt.get_cmap("viridis")(np.linspace(0, 0.9, len(sizes)))
+    for i, mu in enumerate(mus):
+        for j, turn in enumerate(turns):
+            ax = axes[i, j]
+            for colour, h in zip(colours, sizes, strict=True):
+                cell = (mu, turn, h)
+                rs = sorted((r for r in rows if (r["mu"], r["turn_deg"], r["patch_m"]) == cell),
+                            key=lambda r: r["speed_mps"])  # fmt: skip
+                v = [r["speed_mps"] for r in rs]
+                d = [r["max_deviation_m"] for r in rs]
+                ax.plot(v, d, "o-", ms=2.5, color=colour, label=f"half-size {h:g} m")
+                bad = [(x, y) for x, y, r in zip(v, d, rs, strict=True) if not r["success"]]
+                if bad:
+                    ax.plot(*zip(*bad, strict=True), "x", color="#d32f2f", ms=6)
+                ax.axhline(h, color=colour, ls=":", lw=0.8)
+            if i == 0:
+                ax.set_title(f"turn {turn:g} deg", fontsize=8)
+            if j == 0:
+                ax.set_ylabel(f"patch μ={mu:g}\nmax deviation (m)", fontsize=8)
+            if i == len(mus) - 1:
+                ax.set_xlabel("speed (m/s)", fontsize=8)
+            ax.grid(alpha=0.3)
+            ax.tick_params(labelsize=7)
+    axes[0, -1].legend(fontsize=6, loc="upper left")
+    fig.suptitle(
+        f"Corner on a square patch, floor μ = {floor_mu:g}: deviation vs speed "
+        "(x: trial failed, dotted: the patch's half-size)"
+    )
+    fig.tight_layout()
+    return fig
+
+
 def plot_all(data_dir: Path, out_dir: Path) -> list[Path]:
     """Writes every figure the sweeps in `data_dir` allow; returns their paths."""
     data_dir, out_dir = Path(data_dir), Path(out_dir)
@@ -133,6 +178,11 @@ def plot_all(data_dir: Path, out_dir: Path) -> list[Path]:
     if (data_dir / "ramp.parquet").exists():
         table, _ = load_sweep(data_dir, "ramp")
         paths.append(_save(plot_ramp_outcomes(table.to_pylist()), out_dir / "ramp_outcomes.png"))
+    if (data_dir / "patch.parquet").exists():
+        rows = load_sweep(data_dir, "patch")[0].to_pylist()
+        for f in sorted({r["floor_mu"] for r in rows}):
+            fig = plot_patch_deviation(rows, f)
+            paths.append(_save(fig, out_dir / f"patch_deviation_floor_mu{f:g}.png"))
     if not paths:
-        raise StoreError(f"{data_dir}: (directory): no flat or ramp .parquet sweep to plot")
+        raise StoreError(f"{data_dir}: (directory): no flat, ramp or patch .parquet sweep to plot")
     return paths

@@ -36,6 +36,7 @@ from terrain_speed.scene import PhysicsParams
 from terrain_speed.sim import LoopParams, RunResult
 from terrain_speed.trials import (
     FlatTrial,
+    PatchTrial,
     RampTrial,
     StoppingTrial,
     run_stopping_trial,
@@ -43,7 +44,9 @@ from terrain_speed.trials import (
 )
 from terrain_speed.vehicle import VehicleParams
 
-KINDS = ("flat", "ramp", "stopping")
+KINDS = ("flat", "ramp", "stopping", "patch")
+# The kinds the speed models are trained on (`labels`, `demo`); patch trials are for study.
+MODEL_KINDS = ("flat", "ramp", "stopping")
 PRESETS = ("seed", "paper", "quick")
 # Sweeps record no per-tick traces: the outcome metrics do not depend on them.
 SWEEP_LOOP = LoopParams(record_traces=False)
@@ -113,6 +116,38 @@ class RampGrid:
 
 
 @dataclasses.dataclass(frozen=True)
+class PatchGrid:
+    """Patch trials (`trials.PatchTrial`): every turn x patch mu x floor mu x patch size x
+    speed, all run at one delta."""
+
+    turn_deg: tuple[float, ...]
+    mu: tuple[float, ...]
+    floor_mu: tuple[float, ...]
+    patch_m: tuple[float, ...]
+    speed_mps: tuple[float, ...]
+    delta_m: float = 4.0
+
+    def trials(self) -> list[dict[str, float]]:
+        """Returns the trial inputs in grid order (turn, mu, floor mu, patch, speed)."""
+        return [
+            {
+                "turn_rad": _exact(math.radians(t)),
+                "turn_deg": t,
+                "mu": m,
+                "floor_mu": f,
+                "patch_m": h,
+                "speed_mps": v,
+                "delta_m": self.delta_m,
+            }
+            for t in self.turn_deg
+            for m in self.mu
+            for f in self.floor_mu
+            for h in self.patch_m
+            for v in self.speed_mps
+        ]
+
+
+@dataclasses.dataclass(frozen=True)
 class StoppingGrid:
     """Stopping trials (Table I): brake from `speed_mps` on each mu."""
 
@@ -125,17 +160,19 @@ class StoppingGrid:
         return [{"mu": m, "speed_mps": self.speed_mps} for m in self.mu]
 
 
-Grid = FlatGrid | RampGrid | StoppingGrid
-_GRID_TYPES: dict[str, type[FlatGrid] | type[RampGrid] | type[StoppingGrid]] = {
+Grid = FlatGrid | RampGrid | StoppingGrid | PatchGrid
+_GRID_TYPES: dict[str, type[Grid]] = {
     "flat": FlatGrid,
     "ramp": RampGrid,
     "stopping": StoppingGrid,
+    "patch": PatchGrid,
 }
 # Inputs that identify a trial (the resume key) and lead its row, per kind.
 INPUT_COLUMNS = {
     "flat": ("turn_rad", "turn_deg", "mu", "speed_mps", "delta_m"),
     "ramp": ("length_m", "angle_rad", "mu", "speed_mps", "delta_m"),
     "stopping": ("mu", "speed_mps"),
+    "patch": ("turn_rad", "turn_deg", "mu", "floor_mu", "patch_m", "speed_mps", "delta_m"),
 }
 
 
@@ -194,7 +231,12 @@ def parse_grid(kind: str, raw: Any, source: str = "grid") -> Grid:
                 problems.append(f"{where}: {v!r} is not a positive number")
             else:
                 kwargs[name] = _exact(v)
-    ranges = {"mu": (1e-3, 1.5), "speed_mps": (0.01, VehicleParams().top_speed_mps)}
+    ranges = {
+        "mu": (1e-3, 1.5),
+        "floor_mu": (1e-3, 1.5),
+        "patch_m": (0.05, 20.0),
+        "speed_mps": (0.01, VehicleParams().top_speed_mps),
+    }
     for name, (lo, hi) in ranges.items():
         vals = kwargs.get(name, ())
         for v in vals if isinstance(vals, tuple) else (vals,):
@@ -202,7 +244,7 @@ def parse_grid(kind: str, raw: Any, source: str = "grid") -> Grid:
                 problems.append(f"{source}: {kind}.{name}: {v} is outside [{lo}, {hi}]")
     for v in kwargs.get("turn_deg", ()):
         if not 0.0 <= v <= 179.0:
-            problems.append(f"{source}: flat.turn_deg: {v} is outside [0, 179]")
+            problems.append(f"{source}: {kind}.turn_deg: {v} is outside [0, 179]")
     for v in kwargs.get("angle_rad", ()):
         if v == 0.0 or abs(v) > 1.0:
             problems.append(f"{source}: ramp.angle_rad: {v} must be nonzero and within +-1")
@@ -245,7 +287,9 @@ def _canonical(obj: Any) -> bytes:
 
 def _trial_defaults(kind: str) -> dict[str, Any]:
     """Returns the trial set-up's fixed settings (leg lengths, thresholds) for provenance."""
-    cls = {"flat": FlatTrial, "ramp": RampTrial, "stopping": StoppingTrial}[kind]
+    cls = {"flat": FlatTrial, "ramp": RampTrial, "stopping": StoppingTrial, "patch": PatchTrial}[
+        kind
+    ]
     out: dict[str, Any] = {
         f.name: f.default for f in dataclasses.fields(cls) if f.default is not dataclasses.MISSING
     }
@@ -325,6 +369,16 @@ def run_one(kind: str, inputs: dict[str, Any], grid: Grid) -> dict[str, Any]:
         if kind == "flat":
             t = FlatTrial(inputs["turn_rad"], inputs["mu"], inputs["speed_mps"], inputs["delta_m"])
             row.update(run_trial(t, loop=SWEEP_LOOP).metrics())
+        elif kind == "patch":
+            q = PatchTrial(
+                inputs["turn_rad"],
+                inputs["mu"],
+                inputs["floor_mu"],
+                inputs["patch_m"],
+                inputs["speed_mps"],
+                inputs["delta_m"],
+            )
+            row.update(run_trial(q, loop=SWEEP_LOOP).metrics())
         elif kind == "ramp":
             r = RampTrial(
                 inputs["length_m"],
@@ -368,7 +422,17 @@ def _run_batch(kind: str, batch: list[dict[str, Any]], grid: Grid) -> list[dict[
 
 def _column_types(kind: str) -> pa.Schema:
     """Returns the Arrow schema of a sweep table (fixed, so error rows and chunks agree)."""
-    floats = {"turn_rad", "turn_deg", "mu", "speed_mps", "delta_m", "length_m", "angle_rad"}
+    floats = {
+        "turn_rad",
+        "turn_deg",
+        "mu",
+        "floor_mu",
+        "patch_m",
+        "speed_mps",
+        "delta_m",
+        "length_m",
+        "angle_rad",
+    }
     if kind == "stopping":
         cols: list[tuple[str, pa.DataType]] = [
             ("mu", pa.float64()),

@@ -1,9 +1,11 @@
-"""The paper's two data-collection trials as runnable set-ups (sections V-B-1 and V-C-1).
+"""The paper's two data-collection trials as runnable set-ups (sections V-B-1 and V-C-1),
+the stopping trial behind Table I, and a flat trial with its corner on a patch (ours).
 
-Both start the vehicle already rolling at the commanded speed, so a trial measures what
-happens when the vehicle *arrives* at the turn or ramp at that speed (the speed the planner
-must have reached there). The flat trial runs on open ground (no walls) and records the
-maximum deviation, so one run can be judged against any delta up to the run's own.
+The turn and ramp trials start the vehicle already rolling at the commanded speed, so a
+trial measures what happens when the vehicle *arrives* at the turn or ramp at that speed
+(the speed the planner must have reached there). The flat and patch trials run on open
+ground (no walls) and record the maximum deviation, so one run can be judged against any
+delta up to the run's own.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from typing import Any
 
 from terrain_speed.baselines import ConstantSpeed
 from terrain_speed.course import Course, build_course, parse_course
@@ -31,24 +34,56 @@ class FlatTrial:
 
     def course(self) -> Course:
         """Returns the trial's course."""
+        return build_course(parse_course(self.spec()))
+
+    def spec(self) -> dict[str, Any]:
+        """Returns the trial's course file contents."""
         corner = (self.leg_m, 0.0)
         goal = (
             self.leg_m + self.leg_m * math.cos(self.turn_rad),
             self.leg_m * math.sin(self.turn_rad),
         )
-        return build_course(
-            parse_course(
-                {
-                    "name": f"flat_turn_{math.degrees(self.turn_rad):.0f}deg_mu{self.mu:g}",
-                    "friction": self.mu,
-                    "deviation_m": self.delta_m,
-                    "walls": False,
-                    "paths": [
-                        {"name": "trial", "waypoints": [[0.0, 0.0], list(corner), list(goal)]}
-                    ],
-                }
-            )
+        return {
+            "name": f"flat_turn_{math.degrees(self.turn_rad):.0f}deg_mu{self.mu:g}",
+            "friction": self.mu,
+            "deviation_m": self.delta_m,
+            "walls": False,
+            "paths": [{"name": "trial", "waypoints": [[0.0, 0.0], list(corner), list(goal)]}],
+        }
+
+
+@dataclasses.dataclass(frozen=True)
+class PatchTrial:
+    """A flat trial whose corner lies on a patch of lower friction (beyond the paper).
+
+    `FlatTrial`'s leg, turn of `turn_rad` and leg on `floor_mu`, with a square of `mu` and
+    half-size `patch_m` centred on the corner, its sides along the first leg: the vehicle
+    meets the patch `patch_m` before the corner and is off it within `patch_m` of the corner
+    along the first leg's heading. The flat trials have one mu everywhere; a turn on a small
+    patch is the case where random courses lose most time (docs/reliability.md).
+    """
+
+    turn_rad: float
+    mu: float
+    floor_mu: float
+    patch_m: float
+    speed_mps: float
+    delta_m: float = 4.0
+    leg_m: float = 15.0
+
+    def course(self) -> Course:
+        """Returns the trial's course."""
+        flat = FlatTrial(self.turn_rad, self.floor_mu, self.speed_mps, self.delta_m, self.leg_m)
+        spec = flat.spec()
+        h, x = self.patch_m, self.leg_m
+        spec["name"] = (
+            f"patch_turn_{math.degrees(self.turn_rad):.0f}deg_mu{self.mu:g}_"
+            f"floor{self.floor_mu:g}_{2 * h:g}m"
         )
+        spec["zones"] = [
+            {"friction": self.mu, "polygon": [[x - h, -h], [x + h, -h], [x + h, h], [x - h, h]]}
+        ]
+        return build_course(parse_course(spec))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -96,7 +131,7 @@ class RampTrial:
 
 @functools.lru_cache(maxsize=8)
 def _simulation(
-    trial: FlatTrial | RampTrial,
+    trial: FlatTrial | PatchTrial | RampTrial,
     vehicle: VehicleParams | None,
     physics: PhysicsParams | None,
     loop: LoopParams | None,
@@ -111,7 +146,7 @@ def _simulation(
 
 
 def run_trial(
-    trial: FlatTrial | RampTrial,
+    trial: FlatTrial | PatchTrial | RampTrial,
     vehicle: VehicleParams | None = None,
     physics: PhysicsParams | None = None,
     loop: LoopParams | None = None,

@@ -212,14 +212,14 @@ def _build_models(out: Path, quick: bool, workers: int) -> SpeedModels:
     try:
         from terrain_speed.labels import write_labels
         from terrain_speed.speed_models import LearnedSpeedModels, ModelFileError
-        from terrain_speed.sweep import KINDS, SweepSettings, load_grid, run_sweep
+        from terrain_speed.sweep import MODEL_KINDS, SweepSettings, load_grid, run_sweep
         from terrain_speed.train import load_labels, train_all
     except ImportError as err:
         raise InputError(f"demo: the learning pipeline is not available ({err})") from None
     preset = "quick" if quick else "seed"
     data_dir = out / "data" / preset
     settings = SweepSettings(workers=workers)
-    for kind in KINDS:
+    for kind in MODEL_KINDS:
         t = time.perf_counter()
         summary = run_sweep(kind, load_grid(kind, preset=preset), data_dir, settings)
         print(

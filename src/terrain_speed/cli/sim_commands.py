@@ -16,6 +16,7 @@ from terrain_speed.scene import to_mjcf
 from terrain_speed.sim import RunResult
 from terrain_speed.trials import (
     FlatTrial,
+    PatchTrial,
     RampTrial,
     StoppingTrial,
     run_stopping_trial,
@@ -45,9 +46,14 @@ def trial(
     speed: float = typer.Option(..., help="Constant commanded speed, m/s."),
     delta: float = typer.Option(4.0, help="Allowed deviation from the path, m."),
     leg_m: float = typer.Option(15.0, help="Length of each straight leg, m."),
+    patch_mu: float | None = typer.Option(
+        None, help="Friction of a square patch centred on the corner (--mu is then the floor's)."
+    ),
+    patch_m: float = typer.Option(1.0, help="Half-size of that patch, m (with --patch-mu)."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
-    """Flat-turn trial (paper V-B-1): a leg, a turn of psi, a leg, at constant speed."""
+    """Flat-turn trial (paper V-B-1): a leg, a turn of psi, a leg, at constant speed; with
+    --patch-mu, its corner on a square patch of that friction (a patch trial)."""
     with user_errors():
         problems: list[str] = []
         _check_range(problems, "--mu", mu, MU_MIN, MU_MAX)
@@ -55,15 +61,25 @@ def trial(
         _check_range(problems, "--speed", speed, 0.01, _VEHICLE.top_speed_mps)
         _check_range(problems, "--delta", delta, 0.01, 20.0)
         _check_range(problems, "--leg-m", leg_m, 1.0, 200.0)
+        if patch_mu is not None:
+            _check_range(problems, "--patch-mu", patch_mu, MU_MIN, MU_MAX)
+            _check_range(problems, "--patch-m", patch_m, 0.05, 0.5 * leg_m)
         if problems:
             raise InputError(problems)
-        t = FlatTrial(math.radians(turn_deg), mu, speed, delta_m=delta, leg_m=leg_m)
+        turn_rad = math.radians(turn_deg)
+        t: FlatTrial | PatchTrial = (
+            FlatTrial(turn_rad, mu, speed, delta_m=delta, leg_m=leg_m)
+            if patch_mu is None
+            else PatchTrial(turn_rad, patch_mu, mu, patch_m, speed, delta_m=delta, leg_m=leg_m)
+        )
         result = run_trial(t)
+    patch = {} if patch_mu is None else {"patch_mu": patch_mu, "patch_m": patch_m}
     if json_out:
         print_json(
             {
-                "trial": "flat",
+                "trial": "flat" if patch_mu is None else "patch",
                 "mu": mu,
+                **patch,
                 "turn_deg": turn_deg,
                 "speed_mps": speed,
                 "delta_m": delta,
@@ -71,7 +87,8 @@ def trial(
             }
         )
     else:
-        _print_run(result, f"flat turn {turn_deg:g} deg, mu={mu:g}, {speed:g} m/s")
+        on = "" if patch_mu is None else f", corner on a {2 * patch_m:g} m patch of mu={patch_mu:g}"
+        _print_run(result, f"flat turn {turn_deg:g} deg, mu={mu:g}{on}, {speed:g} m/s")
 
 
 @app.command("ramp-trial")

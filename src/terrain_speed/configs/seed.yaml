@@ -27,3 +27,12 @@ stopping:  # brake from top speed on each mu of the flat grid and a few more (Ta
   speed_mps: 2.0
   # At mu = 0.002 sliding friction alone needs v^2 / (2 mu g) ~ 100 m and ~100 s to stop.
   max_time_s: 200.0
+patch:  # 5 turns x 3 patch mu x 3 floor mu x 4 sizes x 10 speeds = 1800 trials, delta = 4 m
+  # Not trained on (yet): a turn whose corner lies on a small low-mu patch, the case where
+  # random courses lose most time (docs/reliability.md). patch_m: the square's half-size.
+  turn_deg: [30, 60, 90, 120, 150]
+  mu: [0.009, 0.02, 0.05]
+  floor_mu: [0.2, 0.5, 1.0]
+  patch_m: [0.5, 1.0, 2.0, 3.0]
+  speed_mps: {start: 0.2, stop: 2.0, step: 0.2}
+  delta_m: 4.0

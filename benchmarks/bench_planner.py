@@ -50,9 +50,17 @@ class Timed:
     def active_path(self) -> int:
         return self.inner.active_path
 
+    @active_path.setter
+    def active_path(self, k: int) -> None:
+        self.inner.active_path = k
+
     @property
     def halted(self) -> str | None:
         return self.inner.halted
+
+    @halted.setter
+    def halted(self, why: str | None) -> None:
+        self.inner.halted = why
 
     def reset(self, course, paths) -> None:  # type: ignore[no-untyped-def]
         self.inner.reset(course, paths)

@@ -98,6 +98,22 @@ def test_the_wide_profile_reaches_further_into_the_format(tmp_path):
     assert verify_manifest(tmp_path) == []
 
 
+def test_the_full_profile_spans_the_whole_format(tmp_path):
+    """Its files are valid courses and, over 30 of them, reach the format's far ends: mu
+    below 0.004 and above 1, corridors over 8 m, ramps over 20 m, paths over 150 m."""
+    files = generate_courses(30, seed=5, out_dir=tmp_path, params=course_gen.PROFILES["full"])
+    mus, deltas, lengths, path_m = [], [], [], []
+    for f in files:
+        course = load_course(f)
+        assert build_model(course).nbody > 1
+        mus += [course.spec.friction, *(z.friction for z in course.spec.zones)]
+        deltas.append(course.deviation_m)
+        lengths += [r.length_m for p in course.spec.paths for r in p.ramps]
+        path_m += [p.line().length for p in course.paths]
+    assert min(mus) < 0.004 and max(mus) > 1.0
+    assert max(deltas) > 8.0 and max(lengths) > 20.0 and max(path_m) > 150.0
+
+
 def test_ramps_keep_clear_of_turns_and_have_one_friction(sample):
     for data in sample[:60]:
         course = build_course(parse_course(data))

@@ -36,6 +36,8 @@ from shapely.geometry import LineString, Point, Polygon
 
 from terrain_speed.artifacts import write_atomic
 from terrain_speed.course import (
+    MU_MAX,
+    MU_MIN,
     RAMP_ANGLE_MAX_RAD,
     CourseError,
     parse_course,
@@ -97,6 +99,29 @@ PROFILES: dict[str, CourseGenParams] = {
         ramp_surface_share=0.5,
         ramp_surface_mu=(0.02, 1.0),
         zone_size_m=(0.8, 15.0),
+    ),
+    # "full" spans every range the course format allows, the trained or not: mu 0.001-1.5
+    # (5 % of surfaces in 0.004-0.009), corridors of 0.4-8 m walled and 0.2-20 m open, straights
+    # up to 60 m, ramps 0.15-50 m at 0.05-1.0 rad up to 20 m high, up to 10 zones of 0.5-30 m,
+    # paths up to 300 m. Most of it lies outside what any trial drove.
+    "full": CourseGenParams(
+        segments=(2, 8),
+        segment_length_m=(3.0, 60.0),
+        mu_range=(MU_MIN, MU_MAX),
+        low_mu_share=0.05,
+        sharp_turn_share=0.3,
+        deviation_walls_m=(0.4, 8.0),
+        deviation_open_m=(0.2, 20.0),
+        raised_start_share=0.3,
+        ramp_chance=0.7,
+        ramp_length_m=(0.15, 50.0),
+        ramp_angle_rad=(0.05, RAMP_ANGLE_MAX_RAD),
+        max_elevation_m=20.0,
+        zones=(0, 10),
+        ramp_surface_share=0.5,
+        ramp_surface_mu=(0.01, MU_MAX),
+        zone_size_m=(0.5, 30.0),
+        max_path_length_m=300.0,
     ),
 }
 

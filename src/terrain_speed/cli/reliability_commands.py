@@ -50,7 +50,9 @@ def courses_random(
     seed: int = typer.Option(..., "--seed", help="Seed: the same seed gives the same files."),
     out: Path = typer.Option(..., "--out", help="Directory for course_NNNN.yaml + manifest."),
     profile: str = typer.Option(
-        "default", "--profile", help="Parameter set: default, or wide (further into the format)."
+        "default",
+        "--profile",
+        help="Parameter set: default; wide (further into the format); full (all of it).",
     ),
 ) -> None:
     """Write N random valid course files (turns, ramps, zones, walls or open, alternatives)."""

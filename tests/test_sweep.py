@@ -214,8 +214,18 @@ def _chunk_rows(out: Path, kind: str) -> list[tuple[float, ...]]:
     return keys
 
 
+# Slow trials (0.2-0.6 m/s over 30 m; the 24 take 6.8 s with 2 workers), so the sweep is
+# still running when the test interrupts it: the quick preset's 24 fast ones took about 1 s,
+# and a fresh-clone run finished between the third saved row and the signal (exit 0).
+SLOW_FLAT_GRID = (
+    "flat: {turn_deg: [0, 90, 150], mu: [1.0, 0.05], speed_mps: [0.2, 0.3, 0.4, 0.6]}\n"
+)
+
+
 def _start(out: Path, workers: int) -> subprocess.Popen[str]:
-    cmd = [str(CLI), "sweep", "flat", "--preset", "quick", "--out", str(out),
+    grid = out.parent / "slow_flat.yaml"
+    grid.write_text(SLOW_FLAT_GRID)
+    cmd = [str(CLI), "sweep", "flat", "--grid", str(grid), "--out", str(out),
            "--workers", str(workers), "--chunk-trials", "3"]  # fmt: skip
     return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
@@ -238,7 +248,8 @@ def _chunk_rows_safe(out: Path) -> list[tuple[float, ...]]:
 @pytest.mark.slow
 def test_sweep_survives_ctrl_c_and_kill_9_and_resumes_without_redoing(tmp_path):
     out = tmp_path / "data"
-    total = len(load_grid("flat", preset="quick").trials())
+    (tmp_path / "slow_flat.yaml").write_text(SLOW_FLAT_GRID)
+    total = len(load_grid("flat", path=tmp_path / "slow_flat.yaml").trials())
 
     # Ctrl-C: saves what is done, says how to resume, exits 130 without a traceback.
     proc = _start(out, workers=2)

@@ -215,8 +215,7 @@ def _chunk_rows(out: Path, kind: str) -> list[tuple[float, ...]]:
 
 
 # Slow trials (0.2-0.6 m/s over 30 m; the 24 take 6.8 s with 2 workers), so the sweep is
-# still running when the test interrupts it: the quick preset's 24 fast ones took about 1 s,
-# and a fresh-clone run finished between the third saved row and the signal (exit 0).
+# surely still running when the test interrupts it (the quick preset's 24 take about 1 s).
 SLOW_FLAT_GRID = (
     "flat: {turn_deg: [0, 90, 150], mu: [1.0, 0.05], speed_mps: [0.2, 0.3, 0.4, 0.6]}\n"
 )
@@ -227,7 +226,15 @@ def _start(out: Path, workers: int) -> subprocess.Popen[str]:
     grid.write_text(SLOW_FLAT_GRID)
     cmd = [str(CLI), "sweep", "flat", "--grid", str(grid), "--out", str(out),
            "--workers", str(workers), "--chunk-trials", "3"]  # fmt: skip
-    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # As from a terminal: a suite started in the background (`make test &`) inherits SIGINT
+    # ignored, and the sweep would never see the Ctrl-C (it ran to the end, exit 0).
+    return subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
 
 
 def _wait_for_chunk(proc: subprocess.Popen[str], out: Path, at_least: int) -> None:

@@ -103,6 +103,21 @@ def test_descending_below_the_ground_is_rejected_unless_the_start_is_raised():
     assert math.isclose(float(course.paths[0].elevation.at(10.0)), 0.5 - math.sin(0.5))
 
 
+def test_a_raised_path_of_many_short_segments_builds():
+    # A quarter circle in 23 segments on raised ground: its segment sum exceeds its
+    # cumulative sum by an ulp, and the plateau's end at the goal was taken for a vertex
+    # (IndexError from load_course, found on the smooth random profile).
+    a = np.linspace(0.0, math.pi / 2, 24)
+    pts = np.round(np.c_[5 * np.sin(a), 5 - 5 * np.cos(a)], 3)
+    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    assert seg.sum() > np.cumsum(seg)[-1]  # the case itself
+    path = {"name": "p", "waypoints": pts.tolist()}
+    data = {"name": "arc", "friction": 1.0, "deviation_m": 0.5, "walls": False,
+            "start_elevation_m": 0.3, "paths": [path]}  # fmt: skip
+    course = build_course(parse_course(data))
+    assert math.isclose(float(course.paths[0].elevation.at(7.0)), 0.3)
+
+
 def test_missing_file_and_bad_yaml(tmp_path):
     with pytest.raises(CourseError, match="no such file"):
         load_course(tmp_path / "nope.yaml")

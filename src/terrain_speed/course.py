@@ -432,7 +432,10 @@ def ground_pieces(course: Course, arc_points: int = 6) -> list[GroundPiece]:
                 a = wp[i] + (lo - ends[i]) * u - (half_w if lo <= 1e-9 else 0.0) * u
                 b = wp[i] + (hi - ends[i]) * u + (half_w if hi >= total - 1e-9 else 0.0) * u
                 out.append(GroundPiece(f"raised_{k}_{j}_{i}", k, _strip(a, b, half_w), a, h, flat))
-                if sa < ends[i + 1] < sb:  # an interior vertex: fill the outer side of the turn
+                # An interior vertex: fill the outer side of the turn. (Not the goal: a plateau
+                # to the goal ends at the segment sum, which may exceed the cumulative sum by
+                # an ulp on a path of many short segments.)
+                if i + 1 < len(seg) and sa < ends[i + 1] < sb:
                     v, u2 = wp[i + 1], (wp[i + 2] - wp[i + 1]) / seg[i + 1]
                     left = u[0] * u2[1] - u[1] * u2[0] > 0  # a left turn: the outer side is right
                     n1 = np.array([u[1], -u[0]]) if left else np.array([-u[1], u[0]])

@@ -114,6 +114,28 @@ def test_the_full_profile_spans_the_whole_format(tmp_path):
     assert max(deltas) > 8.0 and max(lengths) > 20.0 and max(path_m) > 150.0
 
 
+def test_the_smooth_profile_rounds_corners_and_keeps_ramps_clear(tmp_path):
+    """Its files are valid courses whose corners are arcs (waypoints 0.2 m apart on them),
+    and every ramp keeps delta + 0.5 m from every waypoint where the heading changes."""
+    files = generate_courses(30, seed=6, out_dir=tmp_path, params=course_gen.PROFILES["smooth"])
+    paths = arcs = ramps = 0
+    for f in files:
+        course = load_course(f)
+        assert build_model(course).nbody > 1
+        for p in course.paths:
+            seg = np.linalg.norm(np.diff(p.waypoints_m, axis=0), axis=1)
+            paths += 1
+            arcs += bool((seg < 0.25).any())
+            ends = np.concatenate([[0.0], np.cumsum(seg)])
+            turning = ends[1:-1][_turns_deg(p.waypoints_m.tolist()) > 1e-3]
+            for r in p.ramps:
+                ramps += 1
+                if turning.size:
+                    gap = np.minimum(np.abs(turning - r.at_m), np.abs(turning - r.at_m - r.run_m))
+                    assert gap.min() >= course.deviation_m + 0.5 - 1e-3, (f.name, p.name)
+    assert arcs > 0.8 * paths and ramps > 20
+
+
 def test_ramps_keep_clear_of_turns_and_have_one_friction(sample):
     for data in sample[:60]:
         course = build_course(parse_course(data))

@@ -75,6 +75,10 @@ class CourseGenParams:
     zone_size_m: tuple[float, float] = (1.5, 12.0)
     max_path_length_m: float = 90.0
     max_tries: int = 400
+    # Corners rounded by arcs of a radius drawn from this range (0, 0: sharp corners), sampled
+    # every `arc_step_m`: the dense, smooth waypoints a path planner hands a controller.
+    corner_radius_m: tuple[float, float] = (0.0, 0.0)
+    arc_step_m: float = 0.2
 
 
 # Named parameter sets for `terrain-speed courses random --profile`. "wide" reaches further
@@ -123,6 +127,9 @@ PROFILES: dict[str, CourseGenParams] = {
         zone_size_m=(0.5, 30.0),
         max_path_length_m=300.0,
     ),
+    # "smooth" is the default draw with every corner rounded by an arc of 0.5-8 m radius
+    # (as far as the straights and the ramps' clearance allow), waypoints every 0.2 m on it.
+    "smooth": CourseGenParams(corner_radius_m=(0.5, 8.0)),
 }
 
 
@@ -399,6 +406,61 @@ def _with_ramps(
     return ramps, own
 
 
+def _rounded(
+    rng: np.random.Generator,
+    pts: np.ndarray,
+    ramps: list[dict[str, float]],
+    delta_m: float,
+    p: CourseGenParams,
+) -> tuple[np.ndarray, list[dict[str, float]]]:
+    """Returns the polyline with each corner rounded by an arc and its ramps moved along.
+
+    The arc's tangent length r tan(theta / 2) takes at most half of each straight and keeps
+    `delta_m + 0.5` m from the ramps on it (the module docstring's clearance, now from the
+    arc's ends, with 1 cm to spare for the rounding); a corner with less room than 5 cm stays
+    sharp. The arcs are shorter than the corners they replace, so each ramp's `at_m` is its
+    start point measured along the rounded path (it lies on a straight the arcs keep).
+    """
+    ends = _segment_ends(pts)
+    clearance = delta_m + 0.5 + 0.01
+    out = [pts[0]]
+    for i in range(1, len(pts) - 1):
+        u_in = (pts[i] - pts[i - 1]) / (ends[i] - ends[i - 1])
+        u_out = (pts[i + 1] - pts[i]) / (ends[i + 1] - ends[i])
+        turn = math.atan2(u_in[0] * u_out[1] - u_in[1] * u_out[0], float(u_in @ u_out))
+        room = 0.5 * min(ends[i] - ends[i - 1], ends[i + 1] - ends[i])
+        for r in ramps:
+            s0, s1 = r["at_m"], r["at_m"] + r["length_m"] * math.cos(r["angle_rad"])
+            if ends[i - 1] <= s0 and s1 <= ends[i]:
+                room = min(room, ends[i] - s1 - clearance)
+            elif ends[i] <= s0 and s1 <= ends[i + 1]:
+                room = min(room, s0 - ends[i] - clearance)
+        radius = rng.uniform(*p.corner_radius_m)
+        tangent = min(radius * math.tan(0.5 * abs(turn)), room)
+        if abs(turn) < 1e-3 or tangent < 0.05:
+            out.append(pts[i])
+            continue
+        radius = tangent / math.tan(0.5 * abs(turn))
+        a = pts[i] - tangent * u_in
+        normal = np.sign(turn) * np.array([-u_in[1], u_in[0]])
+        centre = a + radius * normal
+        n = max(2, math.ceil(radius * abs(turn) / p.arc_step_m))
+        start = math.atan2(*(a - centre)[::-1])
+        for phi in np.linspace(start, start + turn, n + 1):
+            out.append(centre + radius * np.array([math.cos(phi), math.sin(phi)]))
+    out.append(pts[-1])
+    rounded = np.round(np.asarray(out), 3)
+    rounded = rounded[
+        np.concatenate([[True], np.linalg.norm(np.diff(rounded, axis=0), axis=1) > 1e-3])
+    ]
+    old_line, new_line = LineString(pts), LineString(rounded)
+    moved = [
+        {**r, "at_m": round(float(new_line.project(old_line.interpolate(r["at_m"]))), 4)}
+        for r in ramps
+    ]
+    return rounded, moved
+
+
 def _draw(rng: np.random.Generator, name: str, p: CourseGenParams) -> dict[str, Any]:
     walls = bool(rng.random() < p.walls_share)
     delta = round(rng.uniform(*(p.deviation_walls_m if walls else p.deviation_open_m)), 2)
@@ -426,6 +488,16 @@ def _draw(rng: np.random.Generator, name: str, p: CourseGenParams) -> dict[str, 
     if start_z > 0.0 and all(not path["ramps"] for path in paths):
         start_z = 0.0  # nothing descends: a raised start would only be a raised floor
         elements = [e for k, pts in enumerate(polylines) for e in _elements(k, pts, [], delta, 0.0)]
+    if p.corner_radius_m[1] > 0.0:
+        for k, path in enumerate(paths):
+            polylines[k], path["ramps"] = _rounded(rng, polylines[k], path["ramps"], delta, p)
+            path["waypoints"] = polylines[k].tolist()
+        elements = [
+            e
+            for k, (pts, path) in enumerate(zip(polylines, paths, strict=True))
+            for e in _elements(k, pts, path["ramps"], delta, start_z)
+        ]
+        _check_heights(elements)
     data: dict[str, Any] = {
         "name": name,
         "friction": _draw_mu(rng, p),

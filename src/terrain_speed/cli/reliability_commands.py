@@ -52,7 +52,8 @@ def courses_random(
     profile: str = typer.Option(
         "default",
         "--profile",
-        help="Parameter set: default; wide (further into the format); full (all of it).",
+        help="Parameter set: default; wide (further into the format); full (all of it); "
+        "smooth (corners rounded by arcs).",
     ),
 ) -> None:
     """Write N random valid course files (turns, ramps, zones, walls or open, alternatives)."""

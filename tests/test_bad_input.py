@@ -273,6 +273,8 @@ OPTION_CASES: list[tuple[list[str], tuple[str, ...]]] = [
     ([*_TRIAL, "--patch-mu", "0"], ("--patch-mu",)),
     ([*_TRIAL, "--patch-mu", "nan"], ("--patch-mu",)),
     ([*_TRIAL, "--patch-mu", "0.02", "--patch-m", "9"], ("--patch-m",)),
+    ([*_TRIAL, "--radius-m", "-1"], ("--radius-m",)),
+    ([*_TRIAL, "--radius-m", "2", "--patch-mu", "0.02"], ("--radius-m",)),
     (
         ["ramp-trial", "--mu", "0.5", "--length-m", "1", "--angle-rad", "1.5", "--speed", "1"],
         ("--angle-rad",),

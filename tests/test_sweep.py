@@ -166,6 +166,23 @@ def test_a_patch_sweep_runs_every_trial_of_its_grid(tmp_path):
         parse_grid("patch", {**grid_dict(grid), "patch_m": [0.0]})
 
 
+def test_an_arc_sweep_runs_every_trial_of_its_grid(tmp_path):
+    grid = load_grid("arc", preset="quick")
+    summary = run_sweep("arc", grid, tmp_path, SweepSettings(workers=1, progress=False))
+    assert summary.ran == len(grid.trials()) == 6 and "arc" not in MODEL_KINDS
+    table, _ = load_sweep(tmp_path, "arc")
+    assert set(table.schema.names) >= {*INPUT_COLUMNS["arc"], "seed", "max_deviation_m"}
+    rows = {(r["radius_m"], r["speed_mps"]): r for r in table.to_pylist()}
+    assert all(not r["error"] for r in rows.values())
+    # The 4 m arc is followed closer than the sharp corner is cut, at every speed.
+    assert all(rows[(4.0, v)]["max_deviation_m"] < rows[(0.0, v)]["max_deviation_m"]
+               for v in grid.speed_mps)  # fmt: skip
+    from terrain_speed.label_plots import plot_all
+
+    (fig,) = plot_all(tmp_path, tmp_path / "fig")
+    assert fig.name == "arc_deviation.png" and fig.stat().st_size > 10_000
+
+
 def test_a_trial_that_raises_becomes_an_error_row():
     grid = parse_grid("flat", {"turn_deg": [0], "mu": [1.0], "speed_mps": [1.0]})
     bad = {**grid.trials()[0], "mu": -1.0}  # rejected by the course schema inside the trial
@@ -300,7 +317,7 @@ def test_cli_rejects_bad_sweep_requests_in_one_line_each(tmp_path):
     r = runner.invoke(app, ["sweep", "flat", "--out", str(tmp_path)])
     assert r.exit_code == 2 and "error: give exactly one of --preset and --grid" in r.stderr
     r = runner.invoke(app, ["sweep", "slope", "--preset", "quick", "--out", str(tmp_path)])
-    assert r.exit_code == 2 and "is not one of flat, ramp, stopping, patch" in r.stderr
+    assert r.exit_code == 2 and "is not one of flat, ramp, stopping, patch, arc" in r.stderr
     r = runner.invoke(app, ["sweep", "flat", "--preset", "big", "--out", str(tmp_path)])
     assert r.exit_code == 2 and "--preset: 'big'" in r.stderr
     (tmp_path / "flat.parquet").write_bytes(b"PAR1 not really")

@@ -8,7 +8,7 @@ import numpy as np
 
 from terrain_speed.baselines import ConstantSpeed
 from terrain_speed.sim import LoopParams, Simulation
-from terrain_speed.trials import FlatTrial, PatchTrial, RampTrial, run_trial
+from terrain_speed.trials import ArcTrial, FlatTrial, PatchTrial, RampTrial, run_trial
 
 
 def test_flat_trial_course_is_leg_turn_leg():
@@ -38,6 +38,28 @@ def test_a_corner_on_a_small_patch_is_left_within_about_the_patchs_size():
     assert small.reached_goal and small.max_deviation_m < 1.5
     assert larger.max_deviation_m > small.max_deviation_m + 1.0
     assert everywhere.max_deviation_m > 4.0
+
+
+def test_arc_trial_course_is_leg_arc_leg_and_radius_0_is_the_flat_trial():
+    turn = math.radians(90)
+    wp = ArcTrial(turn, 0.5, 4.0, 1.0).course().paths[0].waypoints_m
+    arc = wp[1:-1]
+    assert np.allclose(arc[0], [15.0, 0.0]) and np.allclose(arc[-1], [19.0, 4.0])
+    assert np.allclose(np.linalg.norm(arc - [15.0, 4.0], axis=1), 4.0)  # on the circle
+    assert np.linalg.norm(np.diff(arc, axis=0), axis=1).max() <= 0.2 + 1e-9
+    assert np.allclose(wp[-1], [19.0, 19.0])
+    sharp = ArcTrial(turn, 0.5, 0.0, 1.0).course().paths[0].waypoints_m
+    assert np.allclose(sharp, FlatTrial(turn, 0.5, 1.0).course().paths[0].waypoints_m)
+
+
+def test_a_turn_taken_as_a_wide_arc_deviates_less_than_the_sharp_corner():
+    # 90 degrees on mu 0.2 at 1.6 m/s (MuJoCo): the sharp corner is cut by about 0.57 m,
+    # an arc of 4 m radius followed within 0.1 m.
+    loop = LoopParams(record_traces=False)
+    sharp = run_trial(ArcTrial(math.radians(90), 0.2, 0.0, 1.6), loop=loop)
+    wide = run_trial(ArcTrial(math.radians(90), 0.2, 4.0, 1.6), loop=loop)
+    assert sharp.reached_goal and wide.reached_goal
+    assert wide.max_deviation_m < 0.15 < 0.4 < sharp.max_deviation_m
 
 
 def test_descending_ramp_trial_starts_raised_and_ends_on_the_ground():

@@ -42,6 +42,7 @@ from terrain_speed.course import (
     CourseError,
     parse_course,
 )
+from terrain_speed.geometry import arc_points
 
 MANIFEST_NAME = "manifest.json"
 _Z_TOL_M = 1e-6
@@ -441,13 +442,7 @@ def _rounded(
             out.append(pts[i])
             continue
         radius = tangent / math.tan(0.5 * abs(turn))
-        a = pts[i] - tangent * u_in
-        normal = np.sign(turn) * np.array([-u_in[1], u_in[0]])
-        centre = a + radius * normal
-        n = max(2, math.ceil(radius * abs(turn) / p.arc_step_m))
-        start = math.atan2(*(a - centre)[::-1])
-        for phi in np.linspace(start, start + turn, n + 1):
-            out.append(centre + radius * np.array([math.cos(phi), math.sin(phi)]))
+        out.extend(arc_points(pts[i] - tangent * u_in, u_in, turn, radius, p.arc_step_m))
     out.append(pts[-1])
     rounded = np.round(np.asarray(out), 3)
     rounded = rounded[

@@ -13,6 +13,24 @@ import math
 import numpy as np
 
 
+def arc_points(
+    start_m: np.ndarray, direction: np.ndarray, turn_rad: float, radius_m: float, step_m: float
+) -> np.ndarray:
+    """Returns points at most `step_m` apart along the arc of `radius_m` that leaves
+    `start_m` along the unit vector `direction` and turns by `turn_rad` (+ left), both ends
+    included."""
+    start_m = np.asarray(start_m, dtype=float)
+    centre = start_m + radius_m * np.sign(turn_rad) * np.array([-direction[1], direction[0]])
+    first = math.atan2(*(start_m - centre)[::-1])
+    n = max(2, math.ceil(radius_m * abs(turn_rad) / step_m))
+    return np.array(
+        [
+            centre + radius_m * np.array([math.cos(phi), math.sin(phi)])
+            for phi in np.linspace(first, first + turn_rad, n + 1)
+        ]
+    )
+
+
 def wrap_angle(angle_rad: float) -> float:
     """Returns `angle_rad` wrapped into [-pi, pi)."""
     return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi

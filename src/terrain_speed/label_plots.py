@@ -123,48 +123,75 @@ def plot_ramp_outcomes(rows: Sequence[dict[str, Any]]) -> Figure:
     return fig
 
 
-def plot_patch_deviation(rows: Sequence[dict[str, Any]], floor_mu: float) -> Figure:
-    """Returns the patch trials on one floor mu: a panel per (patch mu, turn), the maximum
-    deviation vs speed, a line per patch half-size (dotted: that half-size); a cross marks a
-    trial that failed (stalled, flipped or never reached the goal)."""
-    rows = [r for r in rows if r["floor_mu"] == floor_mu]
-    mus = sorted({r["mu"] for r in rows})
+def _deviation_panels(
+    rows: Sequence[dict[str, Any]],
+    row: tuple[str, str],
+    line: tuple[str, str],
+    title: str,
+    dotted: bool = False,
+) -> Figure:
+    """Returns a panel per (row value, turn) of trials at constant speed: the maximum
+    deviation vs speed, a line per line value (`row`, `line`: the key and a label format;
+    `dotted`: a dotted line at each line value); a cross marks a failed trial."""
+    (row_key, row_label), (line_key, line_label) = row, line
+    row_values = sorted({r[row_key] for r in rows})
     turns = sorted({r["turn_deg"] for r in rows})
-    sizes = sorted({r["patch_m"] for r in rows})
+    lines = sorted({r[line_key] for r in rows})
     fig, axes = plt.subplots(
-        len(mus), len(turns), figsize=(2.3 * len(turns) + 1, 2.0 * len(mus) + 1),
+        len(row_values), len(turns), figsize=(2.3 * len(turns) + 1, 2.0 * len(row_values) + 1),
         sharex=True, sharey=True, squeeze=False,
     )  # fmt: skip
-    colours = plt.get_cmap("viridis")(np.linspace(0, 0.9, len(sizes)))
-    for i, mu in enumerate(mus):
+    colours = plt.get_cmap("viridis")(np.linspace(0, 0.9, len(lines)))
+    for i, rv in enumerate(row_values):
         for j, turn in enumerate(turns):
             ax = axes[i, j]
-            for colour, h in zip(colours, sizes, strict=True):
-                cell = (mu, turn, h)
-                rs = sorted((r for r in rows if (r["mu"], r["turn_deg"], r["patch_m"]) == cell),
+            for colour, lv in zip(colours, lines, strict=True):
+                cell = (rv, turn, lv)
+                rs = sorted((r for r in rows if (r[row_key], r["turn_deg"], r[line_key]) == cell),
                             key=lambda r: r["speed_mps"])  # fmt: skip
                 v = [r["speed_mps"] for r in rs]
                 d = [r["max_deviation_m"] for r in rs]
-                ax.plot(v, d, "o-", ms=2.5, color=colour, label=f"half-size {h:g} m")
+                ax.plot(v, d, "o-", ms=2.5, color=colour, label=line_label.format(lv))
                 bad = [(x, y) for x, y, r in zip(v, d, rs, strict=True) if not r["success"]]
                 if bad:
                     ax.plot(*zip(*bad, strict=True), "x", color="#d32f2f", ms=6)
-                ax.axhline(h, color=colour, ls=":", lw=0.8)
+                if dotted:
+                    ax.axhline(lv, color=colour, ls=":", lw=0.8)
             if i == 0:
                 ax.set_title(f"turn {turn:g} deg", fontsize=8)
             if j == 0:
-                ax.set_ylabel(f"patch μ={mu:g}\nmax deviation (m)", fontsize=8)
-            if i == len(mus) - 1:
+                ax.set_ylabel(row_label.format(rv) + "\nmax deviation (m)", fontsize=8)
+            if i == len(row_values) - 1:
                 ax.set_xlabel("speed (m/s)", fontsize=8)
             ax.grid(alpha=0.3)
             ax.tick_params(labelsize=7)
     axes[0, -1].legend(fontsize=6, loc="upper left")
-    fig.suptitle(
-        f"Corner on a square patch, floor μ = {floor_mu:g}: deviation vs speed "
-        "(x: trial failed, dotted: the patch's half-size)"
-    )
+    fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def plot_patch_deviation(rows: Sequence[dict[str, Any]], floor_mu: float) -> Figure:
+    """Returns the patch trials on one floor mu: a panel per (patch mu, turn), the maximum
+    deviation vs speed, a line per patch half-size (dotted: that half-size); a cross marks a
+    trial that failed (stalled, flipped or never reached the goal)."""
+    return _deviation_panels(
+        [r for r in rows if r["floor_mu"] == floor_mu],
+        ("mu", "patch μ={:g}"),
+        ("patch_m", "half-size {:g} m"),
+        f"Corner on a square patch, floor μ = {floor_mu:g}: deviation vs speed "
+        "(x: trial failed, dotted: the patch's half-size)",
+        dotted=True,
+    )
+
+
+def plot_arc_deviation(rows: Sequence[dict[str, Any]]) -> Figure:
+    """Returns the arc trials: a panel per (mu, turn), the maximum deviation vs speed, a line
+    per radius (0: the sharp corner); a cross marks a failed trial."""
+    return _deviation_panels(
+        rows, ("mu", "μ={:g}"), ("radius_m", "radius {:g} m"),
+        "Turn as an arc: deviation vs speed (radius 0: a sharp corner; x: trial failed)",
+    )  # fmt: skip
 
 
 def plot_all(data_dir: Path, out_dir: Path) -> list[Path]:
@@ -183,6 +210,9 @@ def plot_all(data_dir: Path, out_dir: Path) -> list[Path]:
         for f in sorted({r["floor_mu"] for r in rows}):
             fig = plot_patch_deviation(rows, f)
             paths.append(_save(fig, out_dir / f"patch_deviation_floor_mu{f:g}.png"))
+    if (data_dir / "arc.parquet").exists():
+        rows = load_sweep(data_dir, "arc")[0].to_pylist()
+        paths.append(_save(plot_arc_deviation(rows), out_dir / "arc_deviation.png"))
     if not paths:
-        raise StoreError(f"{data_dir}: (directory): no flat, ramp or patch .parquet sweep to plot")
+        raise StoreError(f"{data_dir}: (directory): no flat, ramp, patch or arc sweep to plot")
     return paths

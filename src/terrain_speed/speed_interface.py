@@ -56,7 +56,13 @@ class SpeedPredictions:
 
 
 class SpeedModels(Protocol):
-    """What the planner needs from the speed models."""
+    """What the planner needs from the speed models.
+
+    Optional, used where present: `reseed()` (restart the noise at `reset`) and the batched
+    `flat_max_speed_many(mu, turn_rads, delta_m) -> SpeedPredictions` and
+    `flat_feasible_many(mu, turn_rads, delta_m) -> np.ndarray`, which must answer what one
+    call per turn answers (the planner falls back to those calls).
+    """
 
     def lookahead_m(self, mu: float) -> float:
         """Returns the reaction distance for friction `mu` (Table I, derived from data)."""

@@ -35,6 +35,7 @@ from terrain_speed.pursuit import PursuitParams
 from terrain_speed.scene import PhysicsParams
 from terrain_speed.sim import LoopParams, RunResult
 from terrain_speed.trials import (
+    ArcTrial,
     FlatTrial,
     PatchTrial,
     RampTrial,
@@ -44,8 +45,9 @@ from terrain_speed.trials import (
 )
 from terrain_speed.vehicle import VehicleParams
 
-KINDS = ("flat", "ramp", "stopping", "patch")
-# The kinds the speed models are trained on (`labels`, `demo`); patch trials are for study.
+KINDS = ("flat", "ramp", "stopping", "patch", "arc")
+# The kinds the speed models are trained on (`labels`, `demo`); patch and arc trials are for
+# study.
 MODEL_KINDS = ("flat", "ramp", "stopping")
 PRESETS = ("seed", "paper", "quick")
 # Sweeps record no per-tick traces: the outcome metrics do not depend on them.
@@ -148,6 +150,34 @@ class PatchGrid:
 
 
 @dataclasses.dataclass(frozen=True)
+class ArcGrid:
+    """Arc trials (`trials.ArcTrial`): every turn x mu x radius x speed, at one delta."""
+
+    turn_deg: tuple[float, ...]
+    mu: tuple[float, ...]
+    radius_m: tuple[float, ...]
+    speed_mps: tuple[float, ...]
+    delta_m: float = 4.0
+
+    def trials(self) -> list[dict[str, float]]:
+        """Returns the trial inputs in grid order (turn, mu, radius, speed)."""
+        return [
+            {
+                "turn_rad": _exact(math.radians(t)),
+                "turn_deg": t,
+                "mu": m,
+                "radius_m": r,
+                "speed_mps": v,
+                "delta_m": self.delta_m,
+            }
+            for t in self.turn_deg
+            for m in self.mu
+            for r in self.radius_m
+            for v in self.speed_mps
+        ]
+
+
+@dataclasses.dataclass(frozen=True)
 class StoppingGrid:
     """Stopping trials (Table I): brake from `speed_mps` on each mu."""
 
@@ -160,12 +190,13 @@ class StoppingGrid:
         return [{"mu": m, "speed_mps": self.speed_mps} for m in self.mu]
 
 
-Grid = FlatGrid | RampGrid | StoppingGrid | PatchGrid
+Grid = FlatGrid | RampGrid | StoppingGrid | PatchGrid | ArcGrid
 _GRID_TYPES: dict[str, type[Grid]] = {
     "flat": FlatGrid,
     "ramp": RampGrid,
     "stopping": StoppingGrid,
     "patch": PatchGrid,
+    "arc": ArcGrid,
 }
 # Inputs that identify a trial (the resume key) and lead its row, per kind.
 INPUT_COLUMNS = {
@@ -173,6 +204,7 @@ INPUT_COLUMNS = {
     "ramp": ("length_m", "angle_rad", "mu", "speed_mps", "delta_m"),
     "stopping": ("mu", "speed_mps"),
     "patch": ("turn_rad", "turn_deg", "mu", "floor_mu", "patch_m", "speed_mps", "delta_m"),
+    "arc": ("turn_rad", "turn_deg", "mu", "radius_m", "speed_mps", "delta_m"),
 }
 
 
@@ -235,6 +267,7 @@ def parse_grid(kind: str, raw: Any, source: str = "grid") -> Grid:
         "mu": (1e-3, 1.5),
         "floor_mu": (1e-3, 1.5),
         "patch_m": (0.05, 20.0),
+        "radius_m": (0.0, 50.0),
         "speed_mps": (0.01, VehicleParams().top_speed_mps),
     }
     for name, (lo, hi) in ranges.items():
@@ -287,9 +320,13 @@ def _canonical(obj: Any) -> bytes:
 
 def _trial_defaults(kind: str) -> dict[str, Any]:
     """Returns the trial set-up's fixed settings (leg lengths, thresholds) for provenance."""
-    cls = {"flat": FlatTrial, "ramp": RampTrial, "stopping": StoppingTrial, "patch": PatchTrial}[
-        kind
-    ]
+    cls = {
+        "flat": FlatTrial,
+        "ramp": RampTrial,
+        "stopping": StoppingTrial,
+        "patch": PatchTrial,
+        "arc": ArcTrial,
+    }[kind]
     out: dict[str, Any] = {
         f.name: f.default for f in dataclasses.fields(cls) if f.default is not dataclasses.MISSING
     }
@@ -379,6 +416,15 @@ def run_one(kind: str, inputs: dict[str, Any], grid: Grid) -> dict[str, Any]:
                 inputs["delta_m"],
             )
             row.update(run_trial(q, loop=SWEEP_LOOP).metrics())
+        elif kind == "arc":
+            a = ArcTrial(
+                inputs["turn_rad"],
+                inputs["mu"],
+                inputs["radius_m"],
+                inputs["speed_mps"],
+                inputs["delta_m"],
+            )
+            row.update(run_trial(a, loop=SWEEP_LOOP).metrics())
         elif kind == "ramp":
             r = RampTrial(
                 inputs["length_m"],
@@ -428,6 +474,7 @@ def _column_types(kind: str) -> pa.Schema:
         "mu",
         "floor_mu",
         "patch_m",
+        "radius_m",
         "speed_mps",
         "delta_m",
         "length_m",

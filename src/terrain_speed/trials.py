@@ -1,5 +1,6 @@
 """The paper's two data-collection trials as runnable set-ups (sections V-B-1 and V-C-1),
-the stopping trial behind Table I, and a flat trial with its corner on a patch (ours).
+the stopping trial behind Table I, and two flat trials of ours: the corner on a patch, and
+the turn as an arc.
 
 The turn and ramp trials start the vehicle already rolling at the commanded speed, so a
 trial measures what happens when the vehicle *arrives* at the turn or ramp at that speed
@@ -15,8 +16,11 @@ import functools
 import math
 from typing import Any
 
+import numpy as np
+
 from terrain_speed.baselines import ConstantSpeed
 from terrain_speed.course import Course, build_course, parse_course
+from terrain_speed.geometry import arc_points
 from terrain_speed.scene import PhysicsParams
 from terrain_speed.sim import LoopParams, RunResult, Simulation
 from terrain_speed.vehicle import VehicleParams
@@ -87,6 +91,36 @@ class PatchTrial:
 
 
 @dataclasses.dataclass(frozen=True)
+class ArcTrial:
+    """A flat trial whose turn is an arc (beyond the paper): a leg, an arc of `radius_m`
+    turning by `turn_rad` to the left (waypoints 0.2 m apart on it), a leg; radius 0 is
+    `FlatTrial`'s sharp corner. Paths from a path planner round their corners so; the flat
+    trials, and so the planner, know only sharp ones (docs/reliability.md)."""
+
+    turn_rad: float
+    mu: float
+    radius_m: float
+    speed_mps: float
+    delta_m: float = 4.0
+    leg_m: float = 15.0
+
+    def course(self) -> Course:
+        """Returns the trial's course."""
+        flat = FlatTrial(self.turn_rad, self.mu, self.speed_mps, self.delta_m, self.leg_m)
+        spec = flat.spec()
+        if self.radius_m > 0.0:
+            arc = arc_points(np.array([self.leg_m, 0.0]), np.array([1.0, 0.0]), self.turn_rad,
+                             self.radius_m, 0.2)  # fmt: skip
+            out = np.array([math.cos(self.turn_rad), math.sin(self.turn_rad)])
+            waypoints = [[0.0, 0.0], *arc.tolist(), (arc[-1] + self.leg_m * out).tolist()]
+            spec["paths"][0]["waypoints"] = waypoints
+        spec["name"] = (
+            f"arc_turn_{math.degrees(self.turn_rad):.0f}deg_r{self.radius_m:g}_mu{self.mu:g}"
+        )
+        return build_course(parse_course(spec))
+
+
+@dataclasses.dataclass(frozen=True)
 class RampTrial:
     """Run-up, a ramp of `length_m` along the slope at signed `angle_rad`, run-out."""
 
@@ -131,7 +165,7 @@ class RampTrial:
 
 @functools.lru_cache(maxsize=8)
 def _simulation(
-    trial: FlatTrial | PatchTrial | RampTrial,
+    trial: FlatTrial | PatchTrial | ArcTrial | RampTrial,
     vehicle: VehicleParams | None,
     physics: PhysicsParams | None,
     loop: LoopParams | None,
@@ -146,7 +180,7 @@ def _simulation(
 
 
 def run_trial(
-    trial: FlatTrial | PatchTrial | RampTrial,
+    trial: FlatTrial | PatchTrial | ArcTrial | RampTrial,
     vehicle: VehicleParams | None = None,
     physics: PhysicsParams | None = None,
     loop: LoopParams | None = None,

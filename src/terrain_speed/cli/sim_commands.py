@@ -15,6 +15,7 @@ from terrain_speed.course import MU_MAX, MU_MIN, load_course
 from terrain_speed.scene import to_mjcf
 from terrain_speed.sim import RunResult
 from terrain_speed.trials import (
+    ArcTrial,
     FlatTrial,
     PatchTrial,
     RampTrial,
@@ -50,10 +51,14 @@ def trial(
         None, help="Friction of a square patch centred on the corner (--mu is then the floor's)."
     ),
     patch_m: float = typer.Option(1.0, help="Half-size of that patch, m (with --patch-mu)."),
+    radius_m: float = typer.Option(
+        0.0, help="Take the turn as an arc of this radius, m (0: a sharp corner)."
+    ),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Flat-turn trial (paper V-B-1): a leg, a turn of psi, a leg, at constant speed; with
-    --patch-mu, its corner on a square patch of that friction (a patch trial)."""
+    --patch-mu, its corner on a square patch of that friction (a patch trial); with
+    --radius-m, the turn an arc of that radius (an arc trial)."""
     with user_errors():
         problems: list[str] = []
         _check_range(problems, "--mu", mu, MU_MIN, MU_MAX)
@@ -64,22 +69,33 @@ def trial(
         if patch_mu is not None:
             _check_range(problems, "--patch-mu", patch_mu, MU_MIN, MU_MAX)
             _check_range(problems, "--patch-m", patch_m, 0.05, 0.5 * leg_m)
+        _check_range(problems, "--radius-m", radius_m, 0.0, 50.0)
+        if patch_mu is not None and radius_m > 0.0:
+            problems.append("--radius-m: a patch trial's corner is sharp (give one of the two)")
         if problems:
             raise InputError(problems)
         turn_rad = math.radians(turn_deg)
-        t: FlatTrial | PatchTrial = (
-            FlatTrial(turn_rad, mu, speed, delta_m=delta, leg_m=leg_m)
-            if patch_mu is None
-            else PatchTrial(turn_rad, patch_mu, mu, patch_m, speed, delta_m=delta, leg_m=leg_m)
+        t: FlatTrial | PatchTrial | ArcTrial = (
+            PatchTrial(turn_rad, patch_mu, mu, patch_m, speed, delta_m=delta, leg_m=leg_m)
+            if patch_mu is not None
+            else ArcTrial(turn_rad, mu, radius_m, speed, delta_m=delta, leg_m=leg_m)
+            if radius_m > 0.0
+            else FlatTrial(turn_rad, mu, speed, delta_m=delta, leg_m=leg_m)
         )
         result = run_trial(t)
-    patch = {} if patch_mu is None else {"patch_mu": patch_mu, "patch_m": patch_m}
+    extra: dict[str, float] = (
+        {"patch_mu": patch_mu, "patch_m": patch_m}
+        if patch_mu is not None
+        else {"radius_m": radius_m}
+        if radius_m > 0.0
+        else {}
+    )
     if json_out:
         print_json(
             {
-                "trial": "flat" if patch_mu is None else "patch",
+                "trial": "patch" if patch_mu is not None else "arc" if radius_m > 0 else "flat",
                 "mu": mu,
-                **patch,
+                **extra,
                 "turn_deg": turn_deg,
                 "speed_mps": speed,
                 "delta_m": delta,
@@ -87,7 +103,13 @@ def trial(
             }
         )
     else:
-        on = "" if patch_mu is None else f", corner on a {2 * patch_m:g} m patch of mu={patch_mu:g}"
+        on = (
+            f", corner on a {2 * patch_m:g} m patch of mu={patch_mu:g}"
+            if patch_mu is not None
+            else f", an arc of radius {radius_m:g} m"
+            if radius_m > 0.0
+            else ""
+        )
         _print_run(result, f"flat turn {turn_deg:g} deg, mu={mu:g}{on}, {speed:g} m/s")
 
 

@@ -21,3 +21,9 @@ patch:  # 1 turn x 1 patch mu x 1 floor mu x 2 sizes x 3 speeds = 6 trials
   patch_m: [1.0, 3.0]
   speed_mps: [0.4, 1.2, 2.0]
   delta_m: 4.0
+arc:  # 1 turn x 1 mu x 2 radii x 3 speeds = 6 trials
+  turn_deg: [90]
+  mu: [0.2]
+  radius_m: [0.0, 4.0]
+  speed_mps: [0.4, 1.2, 2.0]
+  delta_m: 4.0

@@ -14,6 +14,7 @@ import dataclasses
 import hashlib
 import importlib.resources
 import inspect
+import itertools
 import json
 import math
 import os
@@ -71,6 +72,21 @@ def _exact(x: float) -> float:
     return round(float(x), 10) + 0.0  # + 0.0 turns -0.0 into 0.0
 
 
+def _product(grid: Any) -> list[dict[str, float]]:
+    """Returns every combination of a grid's list fields, in field order (the first varies
+    slowest), each with the grid's single-valued fields; `turn_deg` also gives `turn_rad`."""
+    fields = [f.name for f in dataclasses.fields(grid)]
+    lists = [n for n in fields if isinstance(getattr(grid, n), tuple)]
+    fixed = {n: getattr(grid, n) for n in fields if n not in lists}
+    out = []
+    for values in itertools.product(*(getattr(grid, n) for n in lists)):
+        row = dict(zip(lists, values, strict=True))
+        if "turn_deg" in row:
+            row = {"turn_rad": _exact(math.radians(row["turn_deg"])), **row}
+        out.append({**row, **fixed})
+    return out
+
+
 @dataclasses.dataclass(frozen=True)
 class FlatGrid:
     """Flat-turn trials (section V-B-1): every turn x mu x speed, all run at one delta."""
@@ -82,18 +98,7 @@ class FlatGrid:
 
     def trials(self) -> list[dict[str, float]]:
         """Returns the trial inputs in grid order (turn, then mu, then speed)."""
-        return [
-            {
-                "turn_rad": _exact(math.radians(t)),
-                "turn_deg": t,
-                "mu": m,
-                "speed_mps": v,
-                "delta_m": self.delta_m,
-            }
-            for t in self.turn_deg
-            for m in self.mu
-            for v in self.speed_mps
-        ]
+        return _product(self)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -108,13 +113,7 @@ class RampGrid:
 
     def trials(self) -> list[dict[str, float]]:
         """Returns the trial inputs in grid order (length, angle, mu, speed)."""
-        return [
-            {"length_m": L, "angle_rad": a, "mu": m, "speed_mps": v, "delta_m": self.delta_m}
-            for L in self.length_m
-            for a in self.angle_rad
-            for m in self.mu
-            for v in self.speed_mps
-        ]
+        return _product(self)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -131,22 +130,7 @@ class PatchGrid:
 
     def trials(self) -> list[dict[str, float]]:
         """Returns the trial inputs in grid order (turn, mu, floor mu, patch, speed)."""
-        return [
-            {
-                "turn_rad": _exact(math.radians(t)),
-                "turn_deg": t,
-                "mu": m,
-                "floor_mu": f,
-                "patch_m": h,
-                "speed_mps": v,
-                "delta_m": self.delta_m,
-            }
-            for t in self.turn_deg
-            for m in self.mu
-            for f in self.floor_mu
-            for h in self.patch_m
-            for v in self.speed_mps
-        ]
+        return _product(self)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -161,20 +145,7 @@ class ArcGrid:
 
     def trials(self) -> list[dict[str, float]]:
         """Returns the trial inputs in grid order (turn, mu, radius, speed)."""
-        return [
-            {
-                "turn_rad": _exact(math.radians(t)),
-                "turn_deg": t,
-                "mu": m,
-                "radius_m": r,
-                "speed_mps": v,
-                "delta_m": self.delta_m,
-            }
-            for t in self.turn_deg
-            for m in self.mu
-            for r in self.radius_m
-            for v in self.speed_mps
-        ]
+        return _product(self)
 
 
 @dataclasses.dataclass(frozen=True)

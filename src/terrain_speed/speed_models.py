@@ -739,36 +739,35 @@ class LearnedSpeedModels:
         harder case; on the harder side (mu, turn or delta beyond it) `flat_max_speed` already
         gives the slowest speed or refuses it, and an infeasible edge stays infeasible beyond.
         """
-        _check_finite("flat_feasible", mu=mu, turn_rad=turn_rad, delta_m=delta_m)
-        if mu <= 0 or delta_m <= 0:
-            raise ValueError(f"flat_feasible: mu={mu}, delta_m={delta_m}: must be > 0")
-        (mu_lo, mu_hi), (turn_lo, turn_hi), (delta_lo, delta_hi) = self._feasible_box
-        mu = min(max(mu, mu_lo), mu_hi)
+        _check_finite("flat_feasible", turn_rad=turn_rad)
+        log_mu, log_delta = self._feasible_inputs(mu, delta_m)
+        turn_lo, turn_hi = self._feasible_box[1]
         turn = min(max(abs(turn_rad), turn_lo), turn_hi)
-        delta_m = min(max(delta_m, delta_lo), delta_hi)
-        sampler = self._samplers["flat_feasible"]
-        return sampler.mean_std(math.log10(mu), turn, math.log10(delta_m))[0]
+        return self._samplers["flat_feasible"].mean_std(log_mu, turn, log_delta)[0]
 
     def flat_feasible_many(self, mu: float, turn_rads: np.ndarray, delta_m: float) -> np.ndarray:
         """Returns `flat_feasible(mu, t, delta_m)` for every t of `turn_rads` in one batched
         pass, from the same noise draws in the same order as one call per turn."""
         turns = np.abs(np.asarray(turn_rads, dtype=float).ravel())
-        _check_finite("flat_feasible_many", mu=mu, delta_m=delta_m)
         if not np.all(np.isfinite(turns)):
             raise ValueError(f"flat_feasible_many: turn_rads {turn_rads}: must be finite")
-        if mu <= 0 or delta_m <= 0:
-            raise ValueError(f"flat_feasible: mu={mu}, delta_m={delta_m}: must be > 0")
-        (mu_lo, mu_hi), (turn_lo, turn_hi), (delta_lo, delta_hi) = self._feasible_box
-        mu = min(max(mu, mu_lo), mu_hi)
-        delta_m = min(max(delta_m, delta_lo), delta_hi)
+        log_mu, log_delta = self._feasible_inputs(mu, delta_m)
+        n = turns.size
         feats = np.column_stack(
-            [
-                np.full(turns.size, math.log10(mu)),
-                np.clip(turns, turn_lo, turn_hi),
-                np.full(turns.size, math.log10(delta_m)),
-            ]
+            [np.full(n, log_mu), np.clip(turns, *self._feasible_box[1]), np.full(n, log_delta)]
         )
         return self._samplers["flat_feasible"].mean_std_many(feats)[0]
+
+    def _feasible_inputs(self, mu: float, delta_m: float) -> tuple[float, float]:
+        """Returns log10 of mu and delta clamped to `flat_feasible`'s trained box; raises
+        ValueError unless both are finite and positive."""
+        _check_finite("flat_feasible", mu=mu, delta_m=delta_m)
+        if mu <= 0 or delta_m <= 0:
+            raise ValueError(f"flat_feasible: mu={mu}, delta_m={delta_m}: must be > 0")
+        (mu_lo, mu_hi), _, (delta_lo, delta_hi) = self._feasible_box
+        return math.log10(min(max(mu, mu_lo), mu_hi)), math.log10(
+            min(max(delta_m, delta_lo), delta_hi)
+        )
 
     def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
         """Returns the mean over K noisy copies of the traversability probability (V-C-2)."""

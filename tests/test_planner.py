@@ -310,6 +310,49 @@ def test_batched_turn_curves_plan_what_one_query_at_a_time_plans():
     np.testing.assert_allclose(curve.speed_mps, np.minimum.accumulate(expected), atol=1e-12)
 
 
+def _bend_course(kind: str):  # type: ignore[no-untyped-def]
+    """mu 0.05, open, delta 0.5 m: 20 m straight along x, then a 90 deg left turn (a sharp
+    corner, or an arc of 8 m radius in waypoints 0.1 m apart), or a sine of amplitude 2 m and
+    wavelength 8 m (bends both ways, down to a radius of 0.8 m)."""
+    if kind == "corner":
+        pts = [[0.0, 0.0], [20.0, 0.0], [20.0, 15.0]]
+    elif kind == "arc":
+        a = np.linspace(0.0, math.pi / 2, 126)
+        arc = np.c_[20.0 + 8.0 * np.sin(a), 8.0 - 8.0 * np.cos(a)]
+        pts = [[0.0, 0.0], *arc.round(4).tolist(), [28.0, 23.0]]
+    else:
+        x = np.arange(20.0, 44.0, 0.1)
+        pts = [[0.0, 0.0], *np.c_[x, 2.0 * np.sin((x - 20.0) * 2 * math.pi / 8)].round(4).tolist()]
+    return _course([{"name": "p", "waypoints": pts}], 0.05, 0.5)
+
+
+@pytest.mark.parametrize(
+    ("kind", "at_m", "off_rad", "faster"),
+    [("arc", 22.0, 0.0, True), ("arc", 22.0, 0.3, False), ("corner", 19.5, 0.0, False),
+     ("sine", 22.0, 0.0, False)],
+)  # fmt: skip
+def test_arc_speed_takes_an_arc_at_its_friction_limit_and_nothing_else(kind, at_m, off_rad, faster):
+    # On the 8 m arc the analytic flat speeds of the turn still to come bind at 1.89 m/s;
+    # the arc's friction limit sqrt(mu g R) is 1.98 m/s, so with arc_speed nothing binds
+    # below the top speed. A sharp corner, a heading off the path (a turn of its own) and
+    # tight bends both ways keep the corner's speed.
+    course = _bend_course(kind)
+    commands = []
+    for arc_speed in (False, True):
+        planner = AdaptivePlanner(AnalyticModels(), PlannerParams(arc_speed=arc_speed))
+        (path,) = _reset(planner, course)
+        planner._previous_mps = planner._target_mps = 2.0
+        i = int(np.searchsorted(path.s_m, at_m))
+        x, y = path.points_m[i]
+        speed, _ = planner(_obs(x, y, float(path.heading_rad[i]) + off_rad, path, v=2.0))
+        commands.append(speed)
+    assert commands[0] < 1.9
+    if faster:
+        assert commands[1] == pytest.approx(2.0)
+    else:
+        assert commands[1] == pytest.approx(commands[0])
+
+
 @pytest.mark.parametrize(("ice_after_m", "on_ice"), [(0.5, True), (9.5, True), (12.0, False)])
 def test_a_corner_on_grip_is_taken_at_the_ices_speed_when_ice_follows_it(ice_after_m, on_ice):
     # Ice within its look-ahead (10 m at mu 0.02 here) after the corner at (10, 0) makes it

@@ -274,6 +274,13 @@ class PlannerParams:
     # (47 s instead of 67) and never replans: the case study keeps the paper's cost.
     route_cost: str = "distance"
     route_step_m: float = 0.5  # the estimate's spacing along the path
+    # Beyond the paper, opt-in: on a stretch that bends one way only, with a radius of at
+    # least `ARC_RADIUS_MIN_M` everywhere from the vehicle to a point (an arc, not a sharp
+    # corner), the point's turn may be taken at the friction limit of a steady turn,
+    # sqrt(mu g R) (R capped at the trials' 8 m), if that is faster than the sharp corner's
+    # speed. The arc trials (`sweep arc`) kept every arc of 1-8 m at up to that speed within
+    # 0.47 m (342 trials, turns up to 135 deg, mu 0.02-1); so delta' must be 0.5 m or more.
+    arc_speed: bool = False
     pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
 
     def __post_init__(self) -> None:
@@ -494,6 +501,11 @@ def envelope_bound_mps(
 VEHICLE_WHEEL_REACH_M = math.hypot(0.5 * VEHICLE_TRACK_M, VEHICLE_HALF_LENGTH_M)
 CORNER_RING_M = 0.2  # the corner rule's sampling: rings this far apart
 MIN_CORRIDOR_M = 0.05  # the narrowest delta the flat data have
+# The arc trials' box (`PlannerParams.arc_speed`): radii, turns, mu and the deviation they kept.
+ARC_RADIUS_MIN_M, ARC_RADIUS_MAX_M = 1.0, 8.0
+ARC_TURN_MAX_RAD = math.radians(135.0)
+ARC_MU_MIN = 0.02
+ARC_DELTA_MIN_M = 0.5
 SPLIT_MU_RATIO = 2.0  # one track on this many times the other's friction: split mu
 
 
@@ -543,6 +555,18 @@ def _window_min(values: np.ndarray, before: int, after: int) -> np.ndarray:
         return values
     padded = np.concatenate((np.full(before, values[0]), values, np.full(after, values[-1])))
     return np.lib.stride_tricks.sliding_window_view(padded, before + after + 1).min(axis=1)
+
+
+def _bends(path: ResampledPath, window: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """Returns, per point of a path, the radius of its bend over the next `window` points
+    (inf where it runs straight) and the bend's side (+1 left, -1 right, 0 straight)."""
+    h = np.unwrap(path.heading_rad)
+    ahead = np.minimum(np.arange(len(h)) + window, len(h) - 1)
+    turn = h[ahead] - h
+    run = path.s_m[ahead] - path.s_m
+    straight = np.abs(turn) < 1e-3  # under a milliradian per window: straight (rounding)
+    radius = np.where(straight, np.inf, run / np.where(straight, 1.0, np.abs(turn)))
+    return radius, np.where(straight, 0.0, np.sign(turn))
 
 
 def _run_ends(values: np.ndarray) -> np.ndarray:
@@ -608,6 +632,7 @@ class AdaptivePlanner:
         # scalar form (one turn curve, one deceleration), as on a uniform course.
         self._decel_run_end = [_run_ends(a) for a in self._decel_pts]
         self._mu_turn_run_end = [_run_ends(a) for a in self._mu_turn_pts]
+        self._bends = [_bends(path) for path in paths]
         self._judged: dict[tuple[int, int], RampJudgement] = {}
         # The envelope's turn-speed curve per mu (the delta is fixed for the course).
         self._curves: dict[float, TurnCurve] = {}
@@ -996,6 +1021,29 @@ class AdaptivePlanner:
                 if cached is None:
                     return "flat prediction not finite on the turn-speed grid"
                 v_turn[a:b] = np.interp(theta_pts[a:b], cached.grid_rad, cached.speed_mps)
+        # The arc trials entered their arc lined up with the path: a heading off the path
+        # is a turn of its own, not the path's bend (a start 28 deg off on mu 0.047 was let
+        # up to 1.9 m/s as if on an 8 m arc and slid into the wall: smooth seed 402 no. 78).
+        lined_up = abs(wrap_angle(path.heading_rad[i] - yaw_rad)) <= p.alignment_eps_rad
+        if p.arc_speed and lined_up and self._delta_flat_m >= ARC_DELTA_MIN_M:
+            radius, side = self._bends[k]
+            r_min = np.minimum.accumulate(radius[i:j])
+            left = np.maximum.accumulate(side[i:j] > 0)
+            right = np.maximum.accumulate(side[i:j] < 0)
+            mu_arc = np.broadcast_to(np.asarray(mu_pts, dtype=float), theta_pts.shape)
+            arc = (
+                (r_min >= ARC_RADIUS_MIN_M)
+                & ~(left & right)
+                & (theta_pts <= ARC_TURN_MAX_RAD)
+                & (mu_arc >= ARC_MU_MIN)
+            )
+            if arc.any():
+                v_arc = np.sqrt(
+                    np.minimum(mu_arc, 1.0) * GRAVITY_MPS2 * np.minimum(r_min, ARC_RADIUS_MAX_M)
+                )
+                v_turn = np.where(
+                    arc, np.maximum(v_turn, np.minimum(v_arc, p.top_speed_mps)), v_turn
+                )
         s_m = float(path.s_m[i])
         flat, kb = braking_envelope(v_turn, path.s_m[i:j] - s_m, decel_pts, p.envelope_reach_m)
         return flat, kb, theta_pts, mu_pts

@@ -1,7 +1,8 @@
 """Random courses on which the adaptive planner once failed (seeds 1 to 7, 11 and 12 of
 `courses random`, seeds 103 to 107 of `--profile wide`, and a few hand-made), run with real
 MuJoCo: the safety verdicts hold on every one, and a course some constant speed finishes is
-finished; two (seeds 6 and 11) are also driven with `route_cost=time`.
+finished; two (seeds 6 and 11) are also driven with `route_cost=time`, and one (smooth seed
+402) with `arc_speed`.
 Courses it does not finish are strict xfails of the second test naming why
 (tests/data/*/manifest.json); they stay in the first, so a safe halt that turns into a flip
 fails; a course still unsafe (manifest "unsafe") is a strict xfail there too.
@@ -102,3 +103,13 @@ def test_route_by_predicted_time_takes_the_faster_path_safely(
     assert result.path_taken == path_name
     by_distance, _ = _run(path, models)
     assert result.time_s <= by_distance.time_s
+
+
+def test_arc_speed_keeps_an_off_heading_start_on_ice_safe(models: LearnedSpeedModels) -> None:
+    # The first form of arc_speed let this start, 28 deg off the path on mu 0.047, up to
+    # 1.9 m/s as if on an 8 m arc, and the vehicle slid into the wall.
+    path = DATA / "regression_courses" / "smooth402_course_0078.yaml"
+    course = load_course(path)
+    result = Simulation(course).run(AdaptivePlanner(models, PlannerParams(arc_speed=True)))
+    assert result.success and not result.wall_contact, result.abort_reason
+    assert not result.deviation_violation and not result.flipped

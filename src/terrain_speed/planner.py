@@ -632,7 +632,7 @@ class AdaptivePlanner:
         # scalar form (one turn curve, one deceleration), as on a uniform course.
         self._decel_run_end = [_run_ends(a) for a in self._decel_pts]
         self._mu_turn_run_end = [_run_ends(a) for a in self._mu_turn_pts]
-        self._bends = [_bends(path) for path in paths]
+        self._bends = [_bends(path) for path in paths] if self.params.arc_speed else []
         self._judged: dict[tuple[int, int], RampJudgement] = {}
         # The envelope's turn-speed curve per mu (the delta is fixed for the course).
         self._curves: dict[float, TurnCurve] = {}
@@ -1024,8 +1024,11 @@ class AdaptivePlanner:
         # The arc trials entered their arc lined up with the path: a heading off the path
         # is a turn of its own, not the path's bend (a start 28 deg off on mu 0.047 was let
         # up to 1.9 m/s as if on an 8 m arc and slid into the wall: smooth seed 402 no. 78).
-        lined_up = abs(wrap_angle(path.heading_rad[i] - yaw_rad)) <= p.alignment_eps_rad
-        if p.arc_speed and lined_up and self._delta_flat_m >= ARC_DELTA_MIN_M:
+        if (
+            p.arc_speed
+            and self._delta_flat_m >= ARC_DELTA_MIN_M
+            and abs(wrap_angle(path.heading_rad[i] - yaw_rad)) <= p.alignment_eps_rad
+        ):
             radius, side = self._bends[k]
             r_min = np.minimum.accumulate(radius[i:j])
             left = np.maximum.accumulate(side[i:j] > 0)

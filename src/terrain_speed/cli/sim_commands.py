@@ -75,25 +75,23 @@ def trial(
         if problems:
             raise InputError(problems)
         turn_rad = math.radians(turn_deg)
-        t: FlatTrial | PatchTrial | ArcTrial = (
-            PatchTrial(turn_rad, patch_mu, mu, patch_m, speed, delta_m=delta, leg_m=leg_m)
-            if patch_mu is not None
-            else ArcTrial(turn_rad, mu, radius_m, speed, delta_m=delta, leg_m=leg_m)
-            if radius_m > 0.0
-            else FlatTrial(turn_rad, mu, speed, delta_m=delta, leg_m=leg_m)
-        )
+        t: FlatTrial | PatchTrial | ArcTrial
+        extra: dict[str, float]
+        if patch_mu is not None:
+            t = PatchTrial(turn_rad, patch_mu, mu, patch_m, speed, delta_m=delta, leg_m=leg_m)
+            kind, extra = "patch", {"patch_mu": patch_mu, "patch_m": patch_m}
+            on = f", corner on a {2 * patch_m:g} m patch of mu={patch_mu:g}"
+        elif radius_m > 0.0:
+            t = ArcTrial(turn_rad, mu, radius_m, speed, delta_m=delta, leg_m=leg_m)
+            kind, extra, on = "arc", {"radius_m": radius_m}, f", an arc of radius {radius_m:g} m"
+        else:
+            t = FlatTrial(turn_rad, mu, speed, delta_m=delta, leg_m=leg_m)
+            kind, extra, on = "flat", {}, ""
         result = run_trial(t)
-    extra: dict[str, float] = (
-        {"patch_mu": patch_mu, "patch_m": patch_m}
-        if patch_mu is not None
-        else {"radius_m": radius_m}
-        if radius_m > 0.0
-        else {}
-    )
     if json_out:
         print_json(
             {
-                "trial": "patch" if patch_mu is not None else "arc" if radius_m > 0 else "flat",
+                "trial": kind,
                 "mu": mu,
                 **extra,
                 "turn_deg": turn_deg,
@@ -103,13 +101,6 @@ def trial(
             }
         )
     else:
-        on = (
-            f", corner on a {2 * patch_m:g} m patch of mu={patch_mu:g}"
-            if patch_mu is not None
-            else f", an arc of radius {radius_m:g} m"
-            if radius_m > 0.0
-            else ""
-        )
         _print_run(result, f"flat turn {turn_deg:g} deg, mu={mu:g}{on}, {speed:g} m/s")
 
 

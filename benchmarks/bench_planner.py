@@ -16,7 +16,9 @@ All in one process, on the same course (case study, mu = 0.09, walls variant, or
 FILE`), for each reaction rule (`--rule`, default both: "envelope", the default, and the
 paper's "table") and, for the envelope, each `--friction` (`envelope_friction`; default
 "per_point"; give both to compare: on a uniform course the two differ only in bookkeeping,
-on a course with friction zones "per_point" does the per-point braking work).
+on a course with friction zones "per_point" does the per-point braking work). With
+`--param NAME=VALUE` (repeatable, as `terrain-speed run` takes it) every setting is benched
+twice, without and with the overrides, side by side: the cost of an option.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ import numpy as np
 from terrain_speed.casestudy import VARIANTS, course_path, with_variant
 from terrain_speed.course import Course, load_course
 from terrain_speed.faults import SensedCourse
-from terrain_speed.planner import AdaptivePlanner, PlannerParams
+from terrain_speed.planner import AdaptivePlanner, PlannerParams, params_with
 from terrain_speed.sim import Observation, Simulation
 from terrain_speed.speed_models import LearnedSpeedModels
 
@@ -83,6 +85,9 @@ def main() -> None:
     ap.add_argument("--friction", choices=("per_point", "lowest"), action="append", default=None)
     ap.add_argument("--course", type=Path, default=None, help="a course file instead")
     ap.add_argument(
+        "--param", action="append", default=[], help="NAME=VALUE: also bench with these set"
+    )
+    ap.add_argument(
         "--reset-dir", type=Path, default=None, help="only time reset on every course of DIR"
     )
     args = ap.parse_args()
@@ -103,6 +108,9 @@ def main() -> None:
             if rule == "envelope":
                 params = dataclasses.replace(params, envelope_friction=friction)
             bench(models, course, args.repeats, params)
+            if args.param:
+                print(f"    ... with {' '.join(args.param)}")
+                bench(models, course, args.repeats, params_with(args.param, params))
 
 
 def bench_reset(models: LearnedSpeedModels, repeats: int) -> None:

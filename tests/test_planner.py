@@ -440,6 +440,38 @@ def test_alignment_check_delays_speeding_up_and_trace_says_why():
     assert planner.decision_trace()["bound"][-1] == "flat"
 
 
+@pytest.mark.parametrize("mu, rises", [(1.0, True), (0.02, False)])
+def test_friction_eps_counts_as_aligned_what_the_tyres_can_correct(mu, rises):
+    # 0.3 rad off: outside the fixed epsilon (0.1 rad). Pure pursuit's correction at speed v
+    # asks gain * v * 0.3 of lateral acceleration: on mu 1 far less than the tyres give, so
+    # eq. 4 passes after n_a ticks; on mu 0.02 not, and the speed stays held.
+    course = _course(STRAIGHT, mu=mu)
+    for rule in ("fixed", "friction"):
+        params = PlannerParams(alignment_eps_rule=rule)
+        planner = AdaptivePlanner(AnalyticModels(), params)
+        (path,) = _reset(planner, course)
+        planner(_obs(1.0, 0.0, 0.0, path, t=0.0))
+        # As if a turn just passed had braked it and left it swinging (the count restarted).
+        planner._previous_mps = planner._target_mps = 0.2
+        planner._aligned_ticks = 0
+        n_a = params.alignment_ticks
+        vs = [planner(_obs(1.0, 0.0, 0.3, path, t=0.02 * (k + 1)))[0] for k in range(n_a + 1)]
+        assert vs[: n_a - 1] == [0.2] * (n_a - 1)
+        assert (vs[-1] > 0.2) == (rises and rule == "friction"), (rule, vs)
+    # The rule's epsilon (eq. 4 passes within the fixed one too): the correction's lateral
+    # acceleration within sqrt(1 - 0.5^2) mu g, gain * v * e <= that ...
+    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(alignment_eps_rule="friction"))
+    (path,) = _reset(planner, course)
+    on_path = _obs(1.0, 0.0, 0.0, path)
+    eps = planner._friction_eps_rad(0, 10, 2.0, on_path)
+    room = planner._delta_flat_m
+    assert eps == pytest.approx(min(math.sqrt(0.75) * mu * G_MPS2 / 4.0, 2.0 * room / 2.0))
+    # ... and the drift while correcting, v e / gain, within the room left beside the path.
+    beside = _obs(1.0, 0.5 * room, 0.0, path)
+    slow = planner._friction_eps_rad(0, 10, 0.1, beside)
+    assert slow == pytest.approx(min(math.sqrt(0.75) * mu * G_MPS2 / 0.2, 2.0 * 0.5 * room / 0.1))
+
+
 def test_a_vehicle_parked_off_heading_waits_for_eq_4():
     planner = AdaptivePlanner(AnalyticModels())
     (path,) = _reset(planner, _course(STRAIGHT))

@@ -103,6 +103,19 @@ class PlannerParams:
     # converged and was held at its corner speed for seconds (random courses: up to 69 s);
     # the heading difference to the path is in the turn angle of eq. (3) either way.
     alignment_reference: str = "pursuit"
+    # epsilon of eq. (4) (beyond the paper): "fixed" is `alignment_eps_rad` everywhere;
+    # "friction" also counts as aligned a heading error e whose correction the tyres can
+    # give at the speed asked for. Pure pursuit (eq. 2) answers e with a yaw rate gain * e,
+    # which at speed v asks a lateral acceleration gain * v * e; eq. 4 guards against the
+    # over-correction of a vehicle that slips, and one whose correction needs no more than
+    # the friction left beside the traction ramp (sqrt(1 - share^2) mu g, with the ramp at
+    # `misaligned_ramp_share` while e exceeds `alignment_eps_rad`) does not slip. So
+    # epsilon = max(`alignment_eps_rad`, sqrt(1 - share^2) mu g / (gain v)), mu the lowest
+    # under the vehicle's footprint (centre line and tracks) from it to the pursuit goal,
+    # v the speed the other rules allow; and the error decays at the rate gain, so the
+    # vehicle drifts about v e / gain sideways while it corrects, which must fit the room
+    # left in the flat model's corridor. On ice it is `alignment_eps_rad`, as before.
+    alignment_eps_rule: str = "fixed"
     # Ramps are seen this far ahead (or L, whichever is larger): a terrain camera's or
     # lidar's range, and long enough that a ramp found untraversable is seen a full Table I
     # look-ahead (<= 15 m) before the reaction distance, leaving room to slow for the turn
@@ -287,6 +300,7 @@ class PlannerParams:
         for name, allowed in (
             ("reaction_rule", ("envelope", "table")),
             ("alignment_reference", ("pursuit", "path")),
+            ("alignment_eps_rule", ("fixed", "friction")),
             ("turn_reference", ("yaw", "yaw_and_path")),
             ("envelope_friction", ("lowest", "per_point")),
             ("corner_rule", ("disc", "patch_distance")),
@@ -622,6 +636,7 @@ class AdaptivePlanner:
             np.minimum(mus, np.minimum(left, right))
             for mus, (left, right) in zip(self._mu, self._tracks, strict=True)
         ]
+        self._under = under
         self._decel_pts = [self._point_decels(mus) for mus in under]
         self._decel_ok = [bool(np.all(np.isfinite(a) & (a > 0.0))) for a in self._decel_pts]
         self._mu_turn_pts = [
@@ -840,7 +855,15 @@ class AdaptivePlanner:
         # Alignment check (eq. 4; psi_tau by `alignment_reference`). A vehicle parked at the
         # start is not mid-swing: aligned on its first tick, it counts as aligned n_a ticks.
         # Then the speed decision block (V-C-3).
-        if self._misalignment_rad(path, i, obs) < p.alignment_eps_rad:
+        off = self._misalignment_rad(path, i, obs)
+        # loose: aligned by the friction rule's wider epsilon only (the ramp then rises at
+        # `misaligned_ramp_share`, the friction rule's premise).
+        loose = (
+            off >= p.alignment_eps_rad
+            and p.alignment_eps_rule == "friction"
+            and off < self._friction_eps_rad(path_k, i, flat, obs)
+        )
+        if off < p.alignment_eps_rad or loose:
             self._aligned_ticks = p.alignment_ticks if self._first_tick else self._aligned_ticks + 1
         else:
             self._aligned_ticks = 0
@@ -882,7 +905,7 @@ class AdaptivePlanner:
         self._target_mps = v
         mu_tyres = self._mu_under(path_k, i)
         limit = self._traction_limit_mps(
-            mu_tyres, obs.speed_mps, p.misaligned_ramp_share if held else 1.0
+            mu_tyres, obs.speed_mps, p.misaligned_ramp_share if held or loose else 1.0
         )
         if v > limit:
             v, bound, bound_value = limit, BOUND_TRACTION, limit
@@ -1920,6 +1943,28 @@ class AdaptivePlanner:
         g = intermediate_goal_index(path, i, obs.x_m, obs.y_m, p.pursuit)
         bearing = math.atan2(path.ys[g] - obs.y_m, path.xs[g] - obs.x_m)
         return abs(wrap_angle(bearing - obs.yaw_rad))
+
+    def _friction_eps_rad(self, k: int, i: int, target_mps: float, obs: Observation) -> float:
+        """Returns the largest heading error that pure pursuit corrects at `target_mps`
+        without slipping and within the corridor (`PlannerParams.alignment_eps_rule`).
+
+        Eq. 2 answers an error e with the yaw rate gain * e: at speed v that asks a lateral
+        acceleration of gain * v * e, which must fit the friction left beside the misaligned
+        traction ramp, sqrt(1 - share^2) mu g; and the error decays at the rate gain, so the
+        vehicle drifts about v * e / gain sideways meanwhile, which must fit the room left
+        in the flat model's corridor (delta' less the distance to the path)."""
+        p = self.params
+        if not target_mps > 0.0:
+            return math.inf
+        path = self._paths[k]
+        r = self._footprint_points
+        mu = float(self._under[k][max(0, i - r) : i + p.pursuit.horizon_points + 1].min())
+        share = min(1.0, p.misaligned_ramp_share * p.traction_accel_share)
+        lateral = math.sqrt(1.0 - share * share) * mu * GRAVITY_MPS2
+        off_m = math.hypot(obs.x_m - path.xs[i], obs.y_m - path.ys[i])
+        room = max(0.0, self._delta_flat_m - off_m)
+        gain = p.pursuit.gain
+        return min(lateral / (gain * target_mps), gain * room / target_mps)
 
     def _steer(self, path: ResampledPath, i: int, obs: Observation) -> float:
         w = yaw_rate_radps(path, i, obs.x_m, obs.y_m, obs.yaw_rad, self.params.pursuit)

@@ -423,7 +423,9 @@ def test_speed_never_exceeds_top_speed():
 
 
 def test_alignment_check_delays_speeding_up_and_trace_says_why():
-    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(traction_accel_share=math.inf))
+    # Eq. 4 as the paper has it (one epsilon): the friction rule is tested below.
+    params = PlannerParams(traction_accel_share=math.inf, alignment_eps_rule="fixed")
+    planner = AdaptivePlanner(AnalyticModels(), params)
     (path,) = _reset(planner, _course(STRAIGHT))
     n_a = planner.params.alignment_ticks
     # Parked, lined up with the path: not mid-swing, so the first tick may speed up.
@@ -472,9 +474,12 @@ def test_friction_eps_counts_as_aligned_what_the_tyres_can_correct(mu, rises):
     assert slow == pytest.approx(min(math.sqrt(0.75) * mu * G_MPS2 / 0.2, 2.0 * 0.5 * room / 0.1))
 
 
-def test_a_vehicle_parked_off_heading_waits_for_eq_4():
-    planner = AdaptivePlanner(AnalyticModels())
-    (path,) = _reset(planner, _course(STRAIGHT))
+@pytest.mark.parametrize("rule, mu", [("fixed", 1.0), ("friction", 0.05)])
+def test_a_vehicle_parked_off_heading_waits_for_eq_4(rule, mu):
+    # 0.5 rad off at rest: eq. 4 holds it with one epsilon; the friction rule holds it where
+    # pursuit's correction at the speed asked would slip (mu 0.05).
+    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(alignment_eps_rule=rule))
+    (path,) = _reset(planner, _course(STRAIGHT, mu=mu))
     assert planner(_obs(0.0, 0.0, 0.5, path))[0] == 0.0
     assert planner.decision_trace()["bound"][-1] == "alignment_hold"
 

@@ -20,7 +20,9 @@ turn scan              reaction rule "table" (the paper's): theta = max |path he
                        the least of them (the current point included)
 alignment check        a higher speed only after |phi_x - psi_tau| < epsilon for n_a ticks
                        (eq. 4; psi_tau: the bearing to the pursuit goal by default); a lower
-                       one at once; a vehicle parked lined up at the start passes at once
+                       one at once; a vehicle parked lined up at the start passes at once;
+                       by default (beyond the paper) epsilon also covers an error pursuit
+                       corrects at the speed asked within friction and the corridor
 ramps                  within the sensing range: traversability (V-C-2); if traversable the
                        speed decision block bounds a climb by [uphill minimum, uphill
                        maximum] (the maximum goes beyond the paper: steep climbs flip when
@@ -103,19 +105,20 @@ class PlannerParams:
     # converged and was held at its corner speed for seconds (random courses: up to 69 s);
     # the heading difference to the path is in the turn angle of eq. (3) either way.
     alignment_reference: str = "pursuit"
-    # epsilon of eq. (4) (beyond the paper): "fixed" is `alignment_eps_rad` everywhere;
-    # "friction" also counts as aligned a heading error e whose correction the tyres can
-    # give at the speed asked for. Pure pursuit (eq. 2) answers e with a yaw rate gain * e,
-    # which at speed v asks a lateral acceleration gain * v * e; eq. 4 guards against the
-    # over-correction of a vehicle that slips, and one whose correction needs no more than
-    # the friction left beside the traction ramp (sqrt(1 - share^2) mu g, with the ramp at
-    # `misaligned_ramp_share` while e exceeds `alignment_eps_rad`) does not slip. So
-    # epsilon = max(`alignment_eps_rad`, sqrt(1 - share^2) mu g / (gain v)), mu the lowest
-    # under the vehicle's footprint (centre line and tracks) from it to the pursuit goal,
-    # v the speed the other rules allow; and the error decays at the rate gain, so the
-    # vehicle drifts about v e / gain sideways while it corrects, which must fit the room
-    # left in the flat model's corridor. On ice it is `alignment_eps_rad`, as before.
-    alignment_eps_rule: str = "fixed"
+    # epsilon of eq. (4) (beyond the paper): "fixed" is `alignment_eps_rad` everywhere (the
+    # paper's form); "friction" (default) also counts as aligned a heading error e that pure
+    # pursuit corrects at the speed v the other rules allow without slipping and within the
+    # corridor. Eq. 2 answers e with the yaw rate gain * e, which asks a lateral
+    # acceleration gain * v * e: within the friction the traction ramp leaves, sqrt(1 -
+    # share^2) mu g (the ramp rises at `misaligned_ramp_share` meanwhile), a vehicle does not
+    # slip, and eq. 4 guards against the over-correction of one that does. The error decays
+    # at the rate gain, so the vehicle drifts about v * e / gain sideways meanwhile: within
+    # the room left in the flat model's corridor. epsilon = max(`alignment_eps_rad`,
+    # min(sqrt(1 - share^2) mu g / (gain v), gain room / v)), mu the lowest under the
+    # footprint (centre line and tracks) from the vehicle to the pursuit goal. On ice it is
+    # `alignment_eps_rad`. Without the drift term a start 98 deg off the path (walls, delta
+    # 0.73 m) sped up while it swung and touched the wall (random course seed 1 no. 95).
+    alignment_eps_rule: str = "friction"
     # Ramps are seen this far ahead (or L, whichever is larger): a terrain camera's or
     # lidar's range, and long enough that a ramp found untraversable is seen a full Table I
     # look-ahead (<= 15 m) before the reaction distance, leaving room to slow for the turn

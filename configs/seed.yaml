@@ -28,8 +28,8 @@ stopping:  # brake from top speed on each mu of the flat grid and a few more (Ta
   # At mu = 0.002 sliding friction alone needs v^2 / (2 mu g) ~ 100 m and ~100 s to stop.
   max_time_s: 200.0
 patch:  # 5 turns x 3 patch mu x 3 floor mu x 4 sizes x 10 speeds = 1800 trials, delta = 4 m
-  # Not trained on (yet): a turn whose corner lies on a small low-mu patch, the case where
-  # random courses lose most time (docs/reliability.md). patch_m: the square's half-size.
+  # Not trained on: a turn whose corner lies on a small low-mu patch, for study (few lost
+  # corners of random courses lie on one, docs/reliability.md). patch_m: the square's half-size.
   turn_deg: [30, 60, 90, 120, 150]
   mu: [0.009, 0.02, 0.05]
   floor_mu: [0.2, 0.5, 1.0]

@@ -63,8 +63,9 @@ class PatchTrial:
     `FlatTrial`'s leg, turn of `turn_rad` and leg on `floor_mu`, with a square of `mu` and
     half-size `patch_m` centred on the corner, its sides along the first leg: the vehicle
     meets the patch `patch_m` before the corner and is off it within `patch_m` of the corner
-    along the first leg's heading. The flat trials have one mu everywhere; a turn on a small
-    patch is the case where random courses lose most time (docs/reliability.md).
+    along the first leg's heading. The flat trials have one mu everywhere; these measure
+    what a corner on a small patch does, for study (no model trains on them; few corners
+    of random courses lie on such a patch, docs/reliability.md "the patch trials").
     """
 
     turn_rad: float

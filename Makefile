@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint typecheck pytest bench clean
+.PHONY: demo test lint typecheck pytest bench golden clean
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,10 @@ pytest: $(STAMP)
 	$(BIN)/pytest -n 2 -q
 
 test: lint typecheck pytest
+
+# Re-record the planner's golden runs (tests/golden): only for an intended behaviour change.
+golden: $(STAMP)
+	$(BIN)/python tests/golden/record.py --workers 2
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py

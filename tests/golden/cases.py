@@ -27,6 +27,8 @@ class Case:
     params: tuple[str, ...] = ()  # --param NAME=VALUE
     faults: tuple[str, ...] = ()  # --fault KIND=LEVEL
     seed: int = 0  # --seed (the faults' noise)
+    planner: str = "adaptive"  # --planner: adaptive, constant or curvature
+    speed_mps: float | None = None  # --speed (constant)
 
     @property
     def path(self) -> Path:
@@ -88,4 +90,13 @@ def cases() -> list[Case]:
     ]
     for path, fault in faults:
         out.append(Case(f"fault/{path.stem}+{'+'.join(fault)}", _rel(path), faults=fault, seed=3))
+    for path, planner, speed in (
+        (case, "constant", 2.0),
+        (COURSES / "random_default_9001_0003.yaml", "constant", 0.6),
+        (open_05, "curvature", None),
+    ):
+        label = planner if speed is None else f"{planner}-{speed:g}"
+        out.append(
+            Case(f"baseline/{path.stem}+{label}", _rel(path), planner=planner, speed_mps=speed)
+        )
     return out

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from golden.cases import Case
+from terrain_speed.baselines import ConstantSpeed, CurvatureRegulated
 from terrain_speed.course import load_course
 from terrain_speed.faults import apply_faults, parse_faults
 from terrain_speed.planner import AdaptivePlanner, params_with
@@ -29,16 +30,22 @@ def run(case: Case) -> tuple[dict[str, Any], dict[str, Any]]:
     """Returns (the run's --json summary without wall time, its traces by column)."""
     course = load_course(case.path)
     sim = Simulation(course)
-    planner = AdaptivePlanner(_models(), params_with(list(case.params)))
-    controller: Any = planner
+    planner: Any = None
+    if case.planner == "adaptive":
+        planner = controller = AdaptivePlanner(_models(), params_with(list(case.params)))
+    elif case.planner == "constant":
+        assert case.speed_mps is not None
+        controller = ConstantSpeed(case.speed_mps)
+    else:
+        controller = CurvatureRegulated()
     faults = parse_faults(list(case.faults))
     if faults:
         controller = apply_faults(sim, controller, faults, case.seed)
     result = sim.run(controller)
     summary: dict[str, Any] = {
         "course": course.name,
-        "planner": "adaptive",
-        "speed_mps": None,
+        "planner": case.planner,
+        "speed_mps": case.speed_mps,
         "mu": course.spec.friction,
         "delta_m": course.deviation_m,
         "faults": [f.spec for f in faults],
@@ -48,9 +55,11 @@ def run(case: Case) -> tuple[dict[str, Any], dict[str, Any]]:
         "mean_speed_mps": round(result.mean_speed_mps, 4),
     }
     summary.pop("wall_time_s")
+    traces: dict[str, Any] = {f"sim.{k}": v for k, v in result.traces.items()}
+    if planner is None:
+        return summary, traces
     decisions = planner.decision_trace()
     summary["events"] = decisions["events"]
-    traces: dict[str, Any] = {f"sim.{k}": v for k, v in result.traces.items()}
     for k, v in decisions.items():
         if k not in ("events", "ramp_judgements"):
             traces[f"decision.{k}"] = v

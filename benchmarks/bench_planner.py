@@ -32,12 +32,13 @@ from typing import Any
 
 import numpy as np
 
-from terrain_speed.casestudy import VARIANTS, course_path, with_variant
-from terrain_speed.course import Course, load_course
-from terrain_speed.faults import SensedCourse
-from terrain_speed.planner import AdaptivePlanner, PlannerParams, params_with
-from terrain_speed.sim import Observation, Simulation
-from terrain_speed.speed_models import LearnedSpeedModels
+from terrain_speed.control.controller import Observation
+from terrain_speed.learning.speed_models import LearnedSpeedModels
+from terrain_speed.planning.planner import AdaptivePlanner, PlannerParams, params_with
+from terrain_speed.sim.loop import Simulation
+from terrain_speed.studies.case_study import VARIANTS, course_path, with_variant
+from terrain_speed.studies.faults import SensedCourse
+from terrain_speed.world.course import Course, load_course
 
 
 class Timed:

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from terrain_speed.speed_models import LearnedSpeedModels
+from terrain_speed.learning.speed_models import LearnedSpeedModels
 
 TARGET_PREDICT_US = 30.0
 TARGET_TRAIN_S = 60.0
@@ -81,7 +81,7 @@ def bench_predict() -> dict[str, float]:
 
 def bench_train(labels_dir: Path | None) -> tuple[float, str]:
     """Returns (wall seconds to train all six networks, which labels)."""
-    from terrain_speed import train  # imports JAX: after the numpy-only part
+    from terrain_speed.learning import train  # imports JAX: after the numpy-only part
 
     with tempfile.TemporaryDirectory() as tmp:
         if labels_dir is None or not (labels_dir / train.FLAT_LABELS).exists():

@@ -25,10 +25,10 @@ from pathlib import Path
 import mujoco
 from replay import replay_steps_per_s
 
-from terrain_speed.baselines import ConstantSpeed
-from terrain_speed.sim import LoopParams, Simulation
-from terrain_speed.sweep import SweepSettings, load_grid, run_one, run_sweep
-from terrain_speed.trials import FlatTrial, RampTrial
+from terrain_speed.control.baselines import ConstantSpeed
+from terrain_speed.data.sweep import SweepSettings, load_grid, run_one, run_sweep
+from terrain_speed.sim.loop import LoopParams, Simulation
+from terrain_speed.trials.setups import FlatTrial, RampTrial
 
 TARGET_WALL_S = 180.0
 TARGET_RATIO = 0.85

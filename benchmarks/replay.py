@@ -14,8 +14,8 @@ import time
 import mujoco
 import numpy as np
 
-from terrain_speed.sim import RunResult, Simulation
-from terrain_speed.vehicle import wheel_speeds_radps
+from terrain_speed.sim.loop import RunResult, Simulation
+from terrain_speed.vehicle.jackal import wheel_speeds_radps
 
 
 def wheel_targets(sim: Simulation, traced: RunResult) -> list[tuple[float, float, float, float]]:

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from terrain_speed.course import Course, build_course, parse_course
-from terrain_speed.geometry import ResampledPath
-from terrain_speed.planner import AdaptivePlanner
+from terrain_speed.planning.planner import AdaptivePlanner
+from terrain_speed.world.course import Course, build_course, parse_course
+from terrain_speed.world.geometry import ResampledPath
 
 
 def course_of(

@@ -7,18 +7,18 @@ import math
 import numpy as np
 import pytest
 
-from terrain_speed.baselines import (
+from terrain_speed.control.baselines import (
     ConstantSpeed,
     CurvatureParams,
     CurvatureRegulated,
-    best_safe_constant_speed,
     curvature_at,
     regulated_speed_mps,
 )
-from terrain_speed.course import build_course, parse_course
-from terrain_speed.geometry import ResampledPath
-from terrain_speed.sim import Simulation
-from terrain_speed.trials import FlatTrial
+from terrain_speed.sim.loop import Simulation
+from terrain_speed.studies.best_constant import best_safe_constant_speed
+from terrain_speed.trials.setups import FlatTrial
+from terrain_speed.world.course import build_course, parse_course
+from terrain_speed.world.geometry import ResampledPath
 
 
 def test_regulated_speed_follows_nav2_rule():

@@ -10,7 +10,8 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from terrain_speed.campaign import (
+from terrain_speed.cli import app
+from terrain_speed.studies.campaign import (
     BEST_FILE,
     STORE_DIR,
     CampaignError,
@@ -20,7 +21,6 @@ from terrain_speed.campaign import (
     run_campaign,
     summarise,
 )
-from terrain_speed.cli import app
 
 FLAT = {
     "name": "flat",
@@ -107,7 +107,7 @@ def test_the_store_resumes_and_reruns_only_what_is_missing_or_corrupt(tmp_path):
 
 
 def test_records_of_other_code_or_models_run_again(tmp_path, monkeypatch):
-    import terrain_speed.campaign as campaign
+    from terrain_speed.studies import campaign
 
     _write(tmp_path, "a.yaml", FLAT)
     run_campaign(tmp_path, CONSTANT, NO_BEST)
@@ -118,7 +118,7 @@ def test_records_of_other_code_or_models_run_again(tmp_path, monkeypatch):
     # An adaptive record is also tied to its model files' bytes.
     import shutil
 
-    from terrain_speed.speed_models import DEFAULT_MODELS_DIR
+    from terrain_speed.learning.speed_models import DEFAULT_MODELS_DIR
 
     copy = shutil.copytree(DEFAULT_MODELS_DIR, tmp_path / "models")
     shipped = campaign.models_sha256(PlannerChoice("adaptive"))
@@ -165,7 +165,7 @@ def test_bad_settings_and_bad_courses_are_refused_before_anything_runs(tmp_path)
     assert any("--speed" in p for p in info.value.problems)
     assert any("--workers" in p for p in info.value.problems)
     _write(tmp_path, "bad.yaml", {**FLAT, "friction": 7.0})
-    from terrain_speed.course import CourseError
+    from terrain_speed.world.course import CourseError
 
     with pytest.raises(CourseError) as course_info:
         run_campaign(tmp_path, CONSTANT, NO_BEST)
@@ -214,10 +214,10 @@ def test_curvature_baseline_runs_in_a_campaign(tmp_path):
 
 
 def _models_available() -> bool:
-    if importlib.util.find_spec("terrain_speed.planner") is None:
+    if importlib.util.find_spec("terrain_speed.planning.planner") is None:
         return False
     try:
-        from terrain_speed.campaign import load_models
+        from terrain_speed.studies.campaign import load_models
 
         load_models(None)
     except Exception:
@@ -256,7 +256,7 @@ def test_the_ray_executor_gives_the_same_records(tmp_path):
 
 
 def test_planner_settings_label_the_store_and_reach_the_planner():
-    from terrain_speed.campaign import make_controller
+    from terrain_speed.studies.campaign import make_controller
 
     choice = PlannerChoice("adaptive", params=("alignment_ticks=0",), faults=("mu-bias=2",))
     assert choice.label() == "adaptive+alignment_ticks=0+mu-bias=2"
@@ -266,12 +266,24 @@ def test_planner_settings_label_the_store_and_reach_the_planner():
 
 
 def test_best_constants_rerun_only_when_the_simulation_code_changes(tmp_path, monkeypatch):
-    import terrain_speed.campaign as campaign
     from terrain_speed.artifacts import module_closure
+    from terrain_speed.studies import campaign
 
     closure = module_closure(campaign.BEST_CONSTANT_CODE)
-    assert {"baselines", "sim", "scene", "vehicle", "pursuit", "course"} <= closure
-    assert not {"planner", "speed_models", "campaign", "train"} & closure
+    assert {
+        "control.baselines",
+        "sim.loop",
+        "sim.scene",
+        "vehicle.jackal",
+        "vehicle.pursuit",
+        "world.course",
+    } <= closure
+    assert not {
+        "planning.planner",
+        "learning.speed_models",
+        "studies.campaign",
+        "learning.train",
+    } & closure
     _write(tmp_path, "a.yaml", FLAT)
     with_best = CampaignSettings(workers=1)
 

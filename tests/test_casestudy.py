@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 from test_planner import AnalyticModels
 
-from terrain_speed import casestudy
-from terrain_speed.casestudy import VARIANTS, course_path, run_cell, with_variant
-from terrain_speed.course import load_course
-from terrain_speed.planner import BOUND_UPHILL_MAX, AdaptivePlanner, PlannerParams
-from terrain_speed.report import ReportError, markdown_table, read_results, write_results
-from terrain_speed.sim import Simulation
-from terrain_speed.speed_models import LearnedSpeedModels
+from terrain_speed.learning.speed_models import LearnedSpeedModels
+from terrain_speed.planning.planner import BOUND_UPHILL_MAX, AdaptivePlanner, PlannerParams
+from terrain_speed.reporting.report import ReportError, markdown_table, read_results, write_results
+from terrain_speed.sim.loop import Simulation
+from terrain_speed.studies import case_study as casestudy
+from terrain_speed.studies.case_study import VARIANTS, course_path, run_cell, with_variant
+from terrain_speed.world.course import load_course
 
 REPO_COURSE = Path(__file__).parents[1] / "courses" / "case_study.yaml"
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from terrain_speed.course import CourseError, build_course, load_course, parse_course
+from terrain_speed.world.course import CourseError, build_course, load_course, parse_course
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "courses" / "example.yaml"

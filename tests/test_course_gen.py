@@ -7,15 +7,15 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
-from terrain_speed import course_gen
-from terrain_speed.course import build_course, load_course, parse_course
-from terrain_speed.course_gen import (
+from terrain_speed.sim.scene import build_model
+from terrain_speed.studies import course_gen
+from terrain_speed.studies.course_gen import (
     course_yaml,
     generate_courses,
     random_course_data,
     verify_manifest,
 )
-from terrain_speed.scene import build_model
+from terrain_speed.world.course import build_course, load_course, parse_course
 
 
 @pytest.fixture(scope="module")

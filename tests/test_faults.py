@@ -8,9 +8,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from terrain_speed.baselines import ConstantSpeed
-from terrain_speed.course import MU_MAX, MU_MIN, build_course, parse_course
-from terrain_speed.faults import (
+from terrain_speed.control.baselines import ConstantSpeed
+from terrain_speed.control.controller import Observation
+from terrain_speed.sim.loop import Simulation
+from terrain_speed.studies.faults import (
     DROPOUT_STRETCH_S,
     YAW_NOISE_PER_M,
     Fault,
@@ -19,8 +20,8 @@ from terrain_speed.faults import (
     apply_faults,
     parse_faults,
 )
-from terrain_speed.geometry import ResampledPath
-from terrain_speed.sim import Observation, Simulation
+from terrain_speed.world.course import MU_MAX, MU_MIN, build_course, parse_course
+from terrain_speed.world.geometry import ResampledPath
 
 
 def _course(friction: float = 0.5, zone_mu: float = 0.05, length_m: float = 8.0):

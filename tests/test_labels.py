@@ -8,7 +8,7 @@ import math
 import pyarrow as pa
 import pytest
 
-from terrain_speed.labels import (
+from terrain_speed.data.labels import (
     DELTAS_M,
     PAPER_TABLE_I,
     flat_labels,
@@ -20,7 +20,7 @@ from terrain_speed.labels import (
     safe_band,
     write_labels,
 )
-from terrain_speed.sweep import (
+from terrain_speed.data.sweep import (
     StoreError,
     SweepSettings,
     load_grid,
@@ -175,7 +175,7 @@ def test_labels_from_real_sweeps_and_figures(tmp_path):
     with pytest.raises(StoreError, match="lookahead.json.*checksum"):
         read_json(path)
 
-    from terrain_speed.label_plots import plot_all
+    from terrain_speed.data.label_figures import plot_all
 
     figs = plot_all(data, tmp_path / "fig")
     assert [p.name for p in figs] == ["max_safe_speed_vs_turn.png", "ramp_outcomes.png"]

@@ -10,8 +10,14 @@ import math
 
 import pytest
 
-from terrain_speed.sim import LoopParams
-from terrain_speed.trials import FlatTrial, RampTrial, StoppingTrial, run_stopping_trial, run_trial
+from terrain_speed.sim.loop import LoopParams
+from terrain_speed.trials.setups import (
+    FlatTrial,
+    RampTrial,
+    StoppingTrial,
+    run_stopping_trial,
+    run_trial,
+)
 
 PAPER_MUS = (1.0, 0.5, 0.09, 0.05, 0.009)
 FAST = LoopParams(record_traces=False)

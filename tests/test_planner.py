@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from planner_helpers import course_of, reset_planner, zoned_course_of
 
-from terrain_speed.course import Course, build_course, parse_course
-from terrain_speed.geometry import ResampledPath
-from terrain_speed.planner import (
+from terrain_speed.control.controller import Observation
+from terrain_speed.control.speed_interface import SpeedPrediction
+from terrain_speed.planning.planner import (
     BOUND_DOWNHILL,
     BOUND_FALLBACK,
     BOUND_HALT,
@@ -27,8 +27,9 @@ from terrain_speed.planner import (
     speed_decision,
     turn_angle_rad,
 )
-from terrain_speed.sim import Observation, Simulation
-from terrain_speed.speed_interface import SpeedPrediction
+from terrain_speed.sim.loop import Simulation
+from terrain_speed.world.course import Course, build_course, parse_course
+from terrain_speed.world.geometry import ResampledPath
 
 G_MPS2 = 9.81
 
@@ -284,7 +285,7 @@ class _OneQueryAtATime:
 def test_batched_turn_curves_plan_what_one_query_at_a_time_plans():
     # The planner asks a turn curve's 584 flat queries in one batch where the models offer
     # it (`flat_max_speed_many`); the noise draws are the same, so is every command.
-    from terrain_speed.speed_models import LearnedSpeedModels
+    from terrain_speed.learning.speed_models import LearnedSpeedModels
 
     course = _corner_course([[20.5, -3], [24, -3], [24, -0.5], [20.5, -0.5]])
     curves, commands = [], []
@@ -1110,7 +1111,7 @@ def test_standing_still_under_a_command_caps_the_yaw_rate_for_a_while():
     """Pinned (a turn's inner wheels braking on grip, the outer ones spinning on ice): after
     1 s without moving under >= 0.2 m/s, |omega| is capped so the inner wheels turn at half
     the speed, for 1 s; a vehicle that moves is never capped."""
-    from terrain_speed.planner import VEHICLE_TRACK_M
+    from terrain_speed.planning.planner import VEHICLE_TRACK_M
 
     course = _course([{"name": "p", "waypoints": [[0, 0], [0.5, 0], [0.5, 20]]}], 1.0, 3.0)
     planner = AdaptivePlanner(AnalyticModels())
@@ -1263,7 +1264,7 @@ def test_a_replan_on_the_first_tick_is_not_undone_by_the_start_ranking():
 
 
 def test_params_with_applies_overrides_by_type_and_names_bad_ones():
-    from terrain_speed.planner import params_with
+    from terrain_speed.planning.planner import params_with
 
     p = params_with(["alignment_ticks=0", "pursuit.gain=1.5", "stop_at_goal=false"])
     assert (p.alignment_ticks, p.pursuit.gain, p.stop_at_goal) == (0, 1.5, False)

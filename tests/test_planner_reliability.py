@@ -10,18 +10,18 @@ import numpy as np
 import pytest
 from planner_helpers import course_of, reset_planner
 
-from terrain_speed.faults import FaultyObservation, apply_faults, parse_faults
-from terrain_speed.geometry import ResampledPath
-from terrain_speed.planner import (
+from terrain_speed.control.speed_interface import SpeedPrediction
+from terrain_speed.learning.speed_models import LearnedSpeedModels
+from terrain_speed.planning.planner import (
     BOUND_FALLBACK,
     BOUND_STALE,
     AdaptivePlanner,
     PlannerParams,
     climb_energy_speed_mps,
 )
-from terrain_speed.sim import Simulation
-from terrain_speed.speed_interface import SpeedPrediction
-from terrain_speed.speed_models import LearnedSpeedModels
+from terrain_speed.sim.loop import Simulation
+from terrain_speed.studies.faults import FaultyObservation, apply_faults, parse_faults
+from terrain_speed.world.geometry import ResampledPath
 
 G_MPS2 = 9.81
 

@@ -16,11 +16,11 @@ from pathlib import Path
 
 import pytest
 
-from terrain_speed.campaign import untraversable_entry
-from terrain_speed.course import load_course
-from terrain_speed.planner import AdaptivePlanner, PlannerParams
-from terrain_speed.sim import RunResult, Simulation
-from terrain_speed.speed_models import LearnedSpeedModels
+from terrain_speed.learning.speed_models import LearnedSpeedModels
+from terrain_speed.planning.planner import AdaptivePlanner, PlannerParams
+from terrain_speed.sim.loop import RunResult, Simulation
+from terrain_speed.studies.campaign import untraversable_entry
+from terrain_speed.world.course import load_course
 
 DATA = Path(__file__).parent / "data"
 

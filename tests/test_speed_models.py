@@ -12,8 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from terrain_speed import speed_models as sm
-from terrain_speed.speed_models import LearnedSpeedModels, ModelFileError, UncertaintySettings
+from terrain_speed.learning import speed_models as sm
+from terrain_speed.learning.speed_models import (
+    LearnedSpeedModels,
+    ModelFileError,
+    UncertaintySettings,
+)
 
 SHIPPED = sm.DEFAULT_MODELS_DIR
 
@@ -32,19 +36,19 @@ def model_dir(tmp_path: Path) -> Path:
 def test_runtime_never_imports_jax() -> None:
     code = (
         "import sys, math\n"
-        "from terrain_speed.speed_models import LearnedSpeedModels\n"
+        "from terrain_speed.learning.speed_models import LearnedSpeedModels\n"
         "m = LearnedSpeedModels.load()\n"
         "m.flat_max_speed(0.5, math.radians(90), 1.0); m.uphill_min_speed(1.0, 0.5, 1.0)\n"
         "assert 'jax' not in sys.modules, 'jax was imported'\n"
-        "assert 'terrain_speed.train' not in sys.modules\n"
+        "assert 'terrain_speed.learning.train' not in sys.modules\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
 
 
 def test_shipped_models_match_the_vehicle_and_seed_grids() -> None:
     """Fails when the code would now produce other sweeps than the shipped models learnt from."""
-    from terrain_speed.sweep import load_grid, provenance_hash
-    from terrain_speed.vehicle import VehicleParams
+    from terrain_speed.data.sweep import load_grid, provenance_hash
+    from terrain_speed.vehicle.jackal import VehicleParams
 
     vehicle = VehicleParams().hash()
     for name in sm.NETWORK_NAMES:
@@ -393,7 +397,7 @@ def test_braking_deceleration_follows_the_measured_stopping_distances(
 
 
 def test_grid_bracket():
-    from terrain_speed.speed_models import grid_bracket
+    from terrain_speed.learning.speed_models import grid_bracket
 
     grid = (0.05, 0.09, 0.2, 0.5, 1.0)
     assert grid_bracket(grid, 0.09) == (0.09,)
@@ -447,6 +451,6 @@ def test_corner_guard_asks_the_easier_corner_along_length_and_angle(
 
 
 def grid_bracket_of(net, key: str, x: float) -> tuple[float, ...]:  # type: ignore[no-untyped-def]
-    from terrain_speed.speed_models import grid_bracket
+    from terrain_speed.learning.speed_models import grid_bracket
 
     return grid_bracket(net.grid[key], x)

@@ -13,7 +13,7 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
-from terrain_speed.sweep import (
+from terrain_speed.data.sweep import (
     INPUT_COLUMNS,
     KINDS,
     MODEL_KINDS,
@@ -63,7 +63,7 @@ def test_paper_grids_are_the_papers():
 def test_seed_grids_widen_the_papers():
     """The shipped models' data: the paper's stopping grid, its flat grid with two more mu,
     and ramps over what random course files hold (course_gen.CourseGenParams)."""
-    from terrain_speed.course_gen import CourseGenParams
+    from terrain_speed.studies.course_gen import CourseGenParams
 
     assert load_grid("stopping", preset="seed") == load_grid("stopping", preset="paper")
     flat, paper_flat = load_grid("flat", preset="seed"), load_grid("flat", preset="paper")
@@ -156,7 +156,7 @@ def test_a_patch_sweep_runs_every_trial_of_its_grid(tmp_path):
     # The larger patch is the harder one at speed (1 m and 3 m half-size, 2 m/s).
     assert rows[(3.0, 2.0)]["max_deviation_m"] > rows[(1.0, 2.0)]["max_deviation_m"]
     assert "patch" not in MODEL_KINDS and meta["kind"] == "patch"
-    from terrain_speed.label_plots import plot_all
+    from terrain_speed.data.label_figures import plot_all
 
     (fig,) = plot_all(tmp_path, tmp_path / "fig")
     assert fig.name == "patch_deviation_floor_mu1.png" and fig.stat().st_size > 10_000
@@ -177,7 +177,7 @@ def test_an_arc_sweep_runs_every_trial_of_its_grid(tmp_path):
     # The 4 m arc is followed closer than the sharp corner is cut, at every speed.
     assert all(rows[(4.0, v)]["max_deviation_m"] < rows[(0.0, v)]["max_deviation_m"]
                for v in grid.speed_mps)  # fmt: skip
-    from terrain_speed.label_plots import plot_all
+    from terrain_speed.data.label_figures import plot_all
 
     (fig,) = plot_all(tmp_path, tmp_path / "fig")
     assert fig.name == "arc_deviation.png" and fig.stat().st_size > 10_000

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from terrain_speed import speed_models as sm
-from terrain_speed import train
 from terrain_speed.cli import app
-from terrain_speed.labels import read_json
+from terrain_speed.data.labels import read_json
+from terrain_speed.learning import speed_models as sm
+from terrain_speed.learning import train
 
 STEPS = 400  # enough to fit the synthetic labels' shape; keeps the module to seconds
 

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 import shapely
 
-from terrain_speed.course import CourseError, build_course, load_course, parse_course
-from terrain_speed.scene import build_model, to_mjcf, wall_segments
-from terrain_speed.vehicle import VehicleParams, wheel_speeds_radps
+from terrain_speed.sim.scene import build_model, to_mjcf, wall_segments
+from terrain_speed.vehicle.jackal import VehicleParams, wheel_speeds_radps
+from terrain_speed.world.course import CourseError, build_course, load_course, parse_course
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "courses" / "example.yaml"
@@ -164,7 +164,7 @@ def test_a_ramp_overlapping_another_stretch_is_rejected():
 
 
 def test_walls_narrower_than_the_vehicle_are_refused():
-    from terrain_speed.sim import Simulation
+    from terrain_speed.sim.loop import Simulation
 
     data = {
         "name": "narrow",

@@ -53,21 +53,32 @@ def sha256_file(path: Path) -> str:
 _PACKAGE_DIR = Path(__file__).resolve().parent
 
 
+def _module_file(name: str) -> Path | None:
+    """Returns the source of package module `name` (a module or a subpackage's __init__)."""
+    for path in (_PACKAGE_DIR / (name.replace(".", "/") + ".py"),
+                 _PACKAGE_DIR / name.replace(".", "/") / "__init__.py"):  # fmt: skip
+        if path.exists():
+            return path
+    return None
+
+
 def module_closure(root: str) -> frozenset[str]:
     """Returns the package modules `root` imports, directly or through others, itself included
     (module names as in `terrain_speed.<name>`; read from the sources' import statements,
-    function-level imports too)."""
+    function-level imports too; `from terrain_speed.pkg import mod` counts pkg and pkg.mod)."""
     seen: set[str] = set()
     todo = [root]
     while todo:
         name = todo.pop()
-        path = _PACKAGE_DIR / (name.replace(".", "/") + ".py")
-        if name in seen or not path.exists():
+        path = _module_file(name)
+        if name in seen or path is None:
             continue
         seen.add(name)
+        if "." in name:  # importing a.b runs a's __init__ first
+            todo.append(name.rsplit(".", 1)[0])
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom) and node.module:
-                mods = [node.module]
+                mods = [node.module, *(f"{node.module}.{a.name}" for a in node.names)]
             elif isinstance(node, ast.Import):
                 mods = [a.name for a in node.names]
             else:
@@ -92,7 +103,8 @@ def code_sha256(root: str | None = None) -> str:
     h = hashlib.sha256()
     for f in sorted(_PACKAGE_DIR.rglob("*.py")):
         rel = f.relative_to(_PACKAGE_DIR).as_posix()
-        if names is None or rel.removesuffix(".py").replace("/", ".") in names:
+        module = rel.removesuffix(".py").removesuffix("/__init__").replace("/", ".")
+        if names is None or module in names:
             h.update(rel.encode() + b"\0" + f.read_bytes())
     return h.hexdigest()
 

@@ -9,12 +9,12 @@ from typing import Any
 import numpy as np
 
 from golden.cases import Case
-from terrain_speed.baselines import ConstantSpeed, CurvatureRegulated
-from terrain_speed.course import load_course
-from terrain_speed.faults import apply_faults, parse_faults
-from terrain_speed.planner import AdaptivePlanner, params_with
-from terrain_speed.sim import Simulation
-from terrain_speed.speed_models import LearnedSpeedModels
+from terrain_speed.control.baselines import ConstantSpeed, CurvatureRegulated
+from terrain_speed.learning.speed_models import LearnedSpeedModels
+from terrain_speed.planning.planner import AdaptivePlanner, params_with
+from terrain_speed.sim.loop import Simulation
+from terrain_speed.studies.faults import apply_faults, parse_faults
+from terrain_speed.world.course import load_course
 
 CHUNK_TICKS = 500  # a trace column is digested in chunks this long, to locate a change
 _MODELS: list[LearnedSpeedModels] = []

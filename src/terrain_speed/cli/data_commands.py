@@ -12,7 +12,7 @@ from rich.console import Console
 from rich.table import Table
 
 from terrain_speed.cli._app import InputError, app, fail, user_errors
-from terrain_speed.sweep import (
+from terrain_speed.data.sweep import (
     KINDS,
     GridError,
     StoreError,
@@ -99,7 +99,7 @@ def labels(
     out: Path | None = typer.Option(None, "--out", help="Where to write (default DIR/labels)."),
 ) -> None:
     """Derive training labels: max safe speeds per delta, ramp bands, look-ahead table."""
-    from terrain_speed.labels import write_labels
+    from terrain_speed.data.labels import write_labels
 
     with _data_errors():
         written = write_labels(directory, out or directory / "labels")
@@ -129,7 +129,7 @@ def plot_labels(
     out: Path = typer.Option(..., "--out", help="Folder for the figures."),
 ) -> None:
     """Figures: max safe speed vs turn angle (paper Fig. 4) and the ramp outcome map."""
-    from terrain_speed.label_plots import plot_all
+    from terrain_speed.data.label_figures import plot_all
 
     with _data_errors():
         paths = plot_all(directory, out)

@@ -16,14 +16,14 @@ from rich.console import Console
 from rich.table import Table
 
 from terrain_speed.cli._app import InputError, app, print_json, user_errors
-from terrain_speed.speed_models import ModelFileError
+from terrain_speed.learning.speed_models import ModelFileError
 
 
 @contextmanager
 def _model_errors() -> Iterator[None]:
     """Turns model-file, label and store errors into the CLI's error contract."""
-    from terrain_speed.sweep import StoreError
-    from terrain_speed.train import TrainingError
+    from terrain_speed.data.sweep import StoreError
+    from terrain_speed.learning.train import TrainingError
 
     with user_errors():
         try:
@@ -44,7 +44,7 @@ def train(
 ) -> None:
     """Train the six speed networks (sections V-B-2, V-C-2, V-C-3, + uphill max, flat feasible)."""
     with _model_errors():
-        from terrain_speed.train import TrainSettings, train_all
+        from terrain_speed.learning.train import TrainSettings, train_all
 
         t0 = time.perf_counter()
         if steps < 1:
@@ -84,7 +84,7 @@ def evaluate(
 ) -> None:
     """Unsafe shares before/after the 2-sigma adjustment, traversability errors and CV, Fig. 7/8."""
     with _model_errors():
-        from terrain_speed.evaluate import evaluate as run_evaluation
+        from terrain_speed.learning.evaluate import evaluate as run_evaluation
 
         report = run_evaluation(models_dir, labels_dir, out)
     if json_out:

@@ -12,9 +12,9 @@ from typing import Any
 import typer
 
 from terrain_speed.cli._app import InputError, app, print_json, user_errors
-from terrain_speed.course import MU_MAX, MU_MIN, Course, load_course
-from terrain_speed.speed_interface import SpeedModels
-from terrain_speed.vehicle import VehicleParams
+from terrain_speed.control.speed_interface import SpeedModels
+from terrain_speed.vehicle.jackal import VehicleParams
+from terrain_speed.world.course import MU_MAX, MU_MIN, Course, load_course
 
 _VEHICLE = VehicleParams()
 PLANNER_NAMES = ("adaptive", "constant", "curvature")
@@ -38,7 +38,7 @@ def _plan_errors() -> Iterator[None]:
 def load_models(models_dir: Path | None) -> SpeedModels:
     """Returns the learned speed models of a directory (default: the packaged set)."""
     try:
-        from terrain_speed.speed_models import LearnedSpeedModels
+        from terrain_speed.learning.speed_models import LearnedSpeedModels
     except ImportError as err:  # the learning layer is not installed in this build
         raise InputError(f"--models: the speed models cannot be loaded ({err})") from None
     return LearnedSpeedModels.load(models_dir)
@@ -66,9 +66,10 @@ def run(
     ),
 ) -> None:
     """Drive a course with a planner (paper section VI) and report the outcome."""
-    from terrain_speed.baselines import ConstantSpeed, CurvatureRegulated
-    from terrain_speed.planner import AdaptivePlanner, PlannerParams, params_with
-    from terrain_speed.sim import Controller, Simulation
+    from terrain_speed.control.baselines import ConstantSpeed, CurvatureRegulated
+    from terrain_speed.control.controller import Controller
+    from terrain_speed.planning.planner import AdaptivePlanner, PlannerParams, params_with
+    from terrain_speed.sim.loop import Simulation
 
     with _plan_errors():
         problems: list[str] = []
@@ -110,7 +111,7 @@ def run(
             controller = CurvatureRegulated()
         sim = Simulation(course)
         if faults:
-            from terrain_speed.faults import apply_faults
+            from terrain_speed.studies.faults import apply_faults
 
             controller = apply_faults(sim, controller, faults, seed)
         result = sim.run(controller)
@@ -130,7 +131,7 @@ def run(
     if decisions is not None:
         out["events"] = decisions["events"]
     if plot is not None:
-        from terrain_speed.report import save_speed_maps
+        from terrain_speed.reporting.report import save_speed_maps
 
         save_speed_maps(plot, [(planner, course, result)], f"{course.name}, mu={out['mu']:g}")
     if json_out:
@@ -144,7 +145,7 @@ def _parse_faults(specs: list[str], problems: list[str]) -> list[Any]:
     if not specs:
         return []
     try:
-        from terrain_speed.faults import parse_faults
+        from terrain_speed.studies.faults import parse_faults
     except ImportError as err:
         problems.append(f"--fault: fault injection is not available in this build ({err})")
         return []
@@ -162,8 +163,9 @@ def demo(
     workers: int = typer.Option(2, help="Worker processes for the sweeps."),
 ) -> None:
     """Sweeps (cached), labels, training, then the case study and its report (section VI)."""
-    from terrain_speed import casestudy, report
     from terrain_speed.artifacts import directory_sha256
+    from terrain_speed.reporting import report
+    from terrain_speed.studies import case_study as casestudy
 
     with _plan_errors():
         t0 = time.perf_counter()
@@ -210,10 +212,10 @@ def demo(
 def _build_models(out: Path, quick: bool, workers: int) -> SpeedModels:
     """Runs (or reuses) the sweeps, labels and training, and loads the models trained."""
     try:
-        from terrain_speed.labels import write_labels
-        from terrain_speed.speed_models import LearnedSpeedModels, ModelFileError
-        from terrain_speed.sweep import MODEL_KINDS, SweepSettings, load_grid, run_sweep
-        from terrain_speed.train import load_labels, train_all
+        from terrain_speed.data.labels import write_labels
+        from terrain_speed.data.sweep import MODEL_KINDS, SweepSettings, load_grid, run_sweep
+        from terrain_speed.learning.speed_models import LearnedSpeedModels, ModelFileError
+        from terrain_speed.learning.train import load_labels, train_all
     except ImportError as err:
         raise InputError(f"demo: the learning pipeline is not available ({err})") from None
     preset = "quick" if quick else "seed"

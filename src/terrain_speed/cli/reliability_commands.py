@@ -11,7 +11,8 @@ from typing import Any
 
 import typer
 
-from terrain_speed.campaign import (
+from terrain_speed.cli._app import InputError, app, fail, print_json, user_errors
+from terrain_speed.studies.campaign import (
     EXECUTORS,
     PLANNERS,
     CampaignError,
@@ -19,8 +20,7 @@ from terrain_speed.campaign import (
     PlannerChoice,
     run_campaign,
 )
-from terrain_speed.cli._app import InputError, app, fail, print_json, user_errors
-from terrain_speed.course_gen import PROFILES, generate_courses
+from terrain_speed.studies.course_gen import PROFILES, generate_courses
 
 courses_app = typer.Typer(
     help="Course files for campaigns: random ones, or the case study's cells.",
@@ -81,7 +81,7 @@ def courses_case_study(
     out: Path = typer.Option(..., "--out", help="Directory for the 10 cells' course files."),
 ) -> None:
     """Write the case study's 10 cells (walls / open x 5 mu) as course files, for campaigns."""
-    from terrain_speed.casestudy import write_cells
+    from terrain_speed.studies.case_study import write_cells
 
     with user_errors():
         if out.exists() and not out.is_dir():
@@ -140,7 +140,7 @@ def campaign(
             workers=workers, executor=executor, best_constant=not no_best_constant
         )
         if planner == "adaptive":
-            from terrain_speed.campaign import load_models
+            from terrain_speed.studies.campaign import load_models
 
             load_models(choice.models_dir)  # a missing or corrupt model set fails here, cleanly
         outcome = run_campaign(course_dir, choice, settings, on_record=_progress)

@@ -11,10 +11,9 @@ from rich.table import Table
 
 from terrain_speed.artifacts import temp_path, write_atomic
 from terrain_speed.cli._app import InputError, app, print_json, user_errors
-from terrain_speed.course import MU_MAX, MU_MIN, load_course
-from terrain_speed.scene import to_mjcf
-from terrain_speed.sim import RunResult
-from terrain_speed.trials import (
+from terrain_speed.sim.loop import RunResult
+from terrain_speed.sim.scene import to_mjcf
+from terrain_speed.trials.setups import (
     ArcTrial,
     FlatTrial,
     PatchTrial,
@@ -23,7 +22,8 @@ from terrain_speed.trials import (
     run_stopping_trial,
     run_trial,
 )
-from terrain_speed.vehicle import VehicleParams
+from terrain_speed.vehicle.jackal import VehicleParams
+from terrain_speed.world.course import MU_MAX, MU_MIN, load_course
 
 _VEHICLE = VehicleParams()
 

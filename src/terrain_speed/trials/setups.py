@@ -18,12 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from terrain_speed.baselines import ConstantSpeed
-from terrain_speed.course import Course, build_course, parse_course
-from terrain_speed.geometry import arc_points
-from terrain_speed.scene import PhysicsParams
-from terrain_speed.sim import LoopParams, RunResult, Simulation
-from terrain_speed.vehicle import VehicleParams
+from terrain_speed.control.baselines import ConstantSpeed
+from terrain_speed.sim.loop import LoopParams, RunResult, Simulation
+from terrain_speed.sim.scene import PhysicsParams
+from terrain_speed.vehicle.jackal import VehicleParams
+from terrain_speed.world.course import Course, build_course, parse_course
+from terrain_speed.world.geometry import arc_points
 
 
 @dataclasses.dataclass(frozen=True)

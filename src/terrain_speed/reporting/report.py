@@ -18,9 +18,9 @@ from typing import Any
 import numpy as np
 
 from terrain_speed.artifacts import ProblemError, temp_path, write_atomic
-from terrain_speed.casestudy import Cell
-from terrain_speed.course import Course
-from terrain_speed.sim import RunResult
+from terrain_speed.sim.loop import RunResult
+from terrain_speed.studies.case_study import Cell
+from terrain_speed.world.course import Course
 
 ROW_KEYS = (
     "course",

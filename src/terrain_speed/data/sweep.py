@@ -32,10 +32,9 @@ import yaml
 
 import terrain_speed
 from terrain_speed.artifacts import ProblemError
-from terrain_speed.pursuit import PursuitParams
-from terrain_speed.scene import PhysicsParams
-from terrain_speed.sim import LoopParams, RunResult
-from terrain_speed.trials import (
+from terrain_speed.sim.loop import LoopParams, RunResult
+from terrain_speed.sim.scene import PhysicsParams
+from terrain_speed.trials.setups import (
     ArcTrial,
     FlatTrial,
     PatchTrial,
@@ -44,7 +43,8 @@ from terrain_speed.trials import (
     run_stopping_trial,
     run_trial,
 )
-from terrain_speed.vehicle import VehicleParams
+from terrain_speed.vehicle.jackal import VehicleParams
+from terrain_speed.vehicle.pursuit import PursuitParams
 
 KINDS = ("flat", "ramp", "stopping", "patch", "arc")
 # The kinds the speed models are trained on (`labels`, `demo`); patch and arc trials are for

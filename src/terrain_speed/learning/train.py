@@ -31,11 +31,11 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from terrain_speed import speed_models as sm
 from terrain_speed.artifacts import ProblemError
-from terrain_speed.labels import FLAT_SPEED_MIN_DELTA_M, read_json, write_json
-from terrain_speed.sweep import StoreError, read_table, write_table
-from terrain_speed.vehicle import VehicleParams
+from terrain_speed.data.labels import FLAT_SPEED_MIN_DELTA_M, read_json, write_json
+from terrain_speed.data.sweep import StoreError, read_table, write_table
+from terrain_speed.learning import speed_models as sm
+from terrain_speed.vehicle.jackal import VehicleParams
 
 FLAT_LABELS = "flat_labels.parquet"
 RAMP_LABELS = "ramp_labels.parquet"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from terrain_speed.geometry import ResampledPath, wrap_angle
+from terrain_speed.world.geometry import ResampledPath, wrap_angle
 
 
 @dataclasses.dataclass(frozen=True)

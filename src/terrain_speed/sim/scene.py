@@ -17,8 +17,8 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
-from terrain_speed.course import Course, ground_pieces
-from terrain_speed.vehicle import VehicleParams, add_vehicle
+from terrain_speed.vehicle.jackal import VehicleParams, add_vehicle
+from terrain_speed.world.course import Course, ground_pieces
 
 GROUND_PRIORITY = 1
 BASE_DEPTH_M = 0.05  # raised ground and ramps extend this far below the floor

@@ -27,7 +27,7 @@ import numpy as np
 import pyarrow as pa
 
 from terrain_speed.artifacts import write_atomic
-from terrain_speed.sweep import StoreError, load_sweep, write_table
+from terrain_speed.data.sweep import StoreError, load_sweep, write_table
 
 # Section V-B-1 judges the runs at 0.5 ... 4 m. Below that (beyond the paper): walls at delta
 # leave the body's centre delta - 0.31 m (PlannerParams.wall_clearance_m), and random courses

@@ -61,12 +61,12 @@ from typing import Any, NamedTuple
 import numpy as np
 import shapely
 
-from terrain_speed.course import Course
-from terrain_speed.geometry import ResampledPath, wrap_angle
-from terrain_speed.pursuit import PursuitParams, intermediate_goal_index, yaw_rate_radps
-from terrain_speed.sim import Observation
-from terrain_speed.speed_interface import SpeedModels, SpeedPrediction, SpeedPredictions
-from terrain_speed.vehicle import VehicleParams
+from terrain_speed.control.controller import Observation
+from terrain_speed.control.speed_interface import SpeedModels, SpeedPrediction, SpeedPredictions
+from terrain_speed.vehicle.jackal import VehicleParams
+from terrain_speed.vehicle.pursuit import PursuitParams, intermediate_goal_index, yaw_rate_radps
+from terrain_speed.world.course import Course
+from terrain_speed.world.geometry import ResampledPath, wrap_angle
 
 # Names of the bound that set a tick's commanded speed (the trace's `bound` column).
 BOUND_FLAT = "flat"  # the flat network's speed, taken as predicted

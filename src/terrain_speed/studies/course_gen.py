@@ -35,14 +35,14 @@ import yaml
 from shapely.geometry import LineString, Point, Polygon
 
 from terrain_speed.artifacts import write_atomic
-from terrain_speed.course import (
+from terrain_speed.world.course import (
     MU_MAX,
     MU_MIN,
     RAMP_ANGLE_MAX_RAD,
     CourseError,
     parse_course,
 )
-from terrain_speed.geometry import arc_points
+from terrain_speed.world.geometry import arc_points
 
 MANIFEST_NAME = "manifest.json"
 _Z_TOL_M = 1e-6
@@ -546,7 +546,7 @@ def random_course_data(seed: int, index: int, params: CourseGenParams | None = N
 def course_yaml(data: dict[str, Any], seed: int, index: int) -> str:
     """Returns the course as YAML text with a provenance comment."""
     header = (
-        f"# random course {index} of seed {seed}, terrain_speed.course_gen "
+        f"# random course {index} of seed {seed}, terrain_speed.studies.course_gen "
         f"(terrain-speed courses random)\n"
     )
     return header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
@@ -568,7 +568,7 @@ def generate_courses(
         files.append(path)
         digests[path.name] = hashlib.sha256(text.encode()).hexdigest()
     manifest = {
-        "generator": "terrain_speed.course_gen",
+        "generator": "terrain_speed.studies.course_gen",
         "seed": seed,
         "n": n,
         "params": dataclasses.asdict(p),

@@ -20,13 +20,15 @@ from typing import Any
 
 import terrain_speed
 from terrain_speed.artifacts import code_sha256, sha256_bytes, write_atomic
-from terrain_speed.baselines import ConstantSpeed, CurvatureRegulated, best_safe_constant_speed
-from terrain_speed.course import Course, build_course, load_course, parse_course
-from terrain_speed.planner import AdaptivePlanner, PlannerParams
-from terrain_speed.scene import PhysicsParams
-from terrain_speed.sim import Controller, LoopParams, RunResult, Simulation
-from terrain_speed.speed_interface import SpeedModels
-from terrain_speed.vehicle import VehicleParams
+from terrain_speed.control.baselines import ConstantSpeed, CurvatureRegulated
+from terrain_speed.control.controller import Controller
+from terrain_speed.control.speed_interface import SpeedModels
+from terrain_speed.planning.planner import AdaptivePlanner, PlannerParams
+from terrain_speed.sim.loop import LoopParams, RunResult, Simulation
+from terrain_speed.sim.scene import PhysicsParams
+from terrain_speed.studies.best_constant import best_safe_constant_speed
+from terrain_speed.vehicle.jackal import VehicleParams
+from terrain_speed.world.course import Course, build_course, load_course, parse_course
 
 MUS = (1.0, 0.5, 0.09, 0.05, 0.009)  # section VI: the flat data's frictions
 # best_constant: the fastest safe constant speed over every path (the planner's choice of

@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 
 from terrain_speed.artifacts import ProblemError, sha256_file, write_atomic
-from terrain_speed.speed_interface import SpeedPrediction, SpeedPredictions
+from terrain_speed.control.speed_interface import SpeedPrediction, SpeedPredictions
 
 # 2: the model set gained `uphill_max` (version 1 sets have four networks; retrain them).
 # 3: the model set gained `flat_feasible` (version 2 sets have five networks).
@@ -86,7 +86,7 @@ NETWORK_DOMAIN_KEYS: dict[str, tuple[str, ...]] = {
 OUTPUTS = ("speed", "probability")
 WEIGHT_NAMES = ("w1", "b1", "w2", "b2")
 LOOKAHEAD_FILE = "lookahead.json"
-DEFAULT_MODELS_DIR = Path(__file__).parent / "models"
+DEFAULT_MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 # Relative slack on the trained box: grid values pass through JSON and float32 round trips.
 _DOMAIN_TOL = 1e-6
 

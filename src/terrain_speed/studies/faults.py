@@ -35,9 +35,10 @@ from typing import Any
 
 import numpy as np
 
-from terrain_speed.course import MU_MAX, MU_MIN, Course, build_course, parse_course
-from terrain_speed.geometry import ResampledPath
-from terrain_speed.sim import Controller, Observation, Simulation
+from terrain_speed.control.controller import Controller, Observation
+from terrain_speed.sim.loop import Simulation
+from terrain_speed.world.course import MU_MAX, MU_MIN, Course, build_course, parse_course
+from terrain_speed.world.geometry import ResampledPath
 
 # kind -> (lowest LEVEL, highest LEVEL, what LEVEL is)
 FAULT_KINDS: dict[str, tuple[float, float, str]] = {

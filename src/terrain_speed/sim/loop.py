@@ -9,15 +9,16 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Any, Protocol
+from typing import Any
 
 import mujoco
 import numpy as np
 
-from terrain_speed.course import Course, CourseError
-from terrain_speed.geometry import ResampledPath
-from terrain_speed.scene import PhysicsParams, build_model
-from terrain_speed.vehicle import WHEEL_NAMES, VehicleParams
+from terrain_speed.control.controller import Controller, Observation
+from terrain_speed.sim.scene import PhysicsParams, build_model
+from terrain_speed.vehicle.jackal import WHEEL_NAMES, VehicleParams
+from terrain_speed.world.course import Course, CourseError
+from terrain_speed.world.geometry import ResampledPath
 
 
 @dataclasses.dataclass(frozen=True)
@@ -39,31 +40,6 @@ class LoopParams:
         if self.timeout_s is not None:
             return self.timeout_s
         return path_length_m / 0.1 + 30.0
-
-
-@dataclasses.dataclass(slots=True)
-class Observation:
-    """What a controller sees at one tick (all world frame, SI units)."""
-
-    time_s: float
-    x_m: float
-    y_m: float
-    z_m: float
-    yaw_rad: float
-    speed_mps: float  # forward speed along the body x axis
-    path_index: int  # nearest resampled point on the active path
-    deviation_m: float  # distance to the active path
-
-
-class Controller(Protocol):
-    """Turns an observation into a (speed, yaw rate) command at each control tick."""
-
-    active_path: int  # index into course.paths of the path being followed
-    halted: str | None  # set when the controller has decided to stop for good, with why
-
-    def reset(self, course: Course, paths: list[ResampledPath]) -> None: ...
-
-    def __call__(self, obs: Observation) -> tuple[float, float]: ...
 
 
 @dataclasses.dataclass

@@ -36,11 +36,13 @@ from shapely.geometry import Polygon
 
 from terrain_speed.artifacts import ProblemError, code_sha256, directory_sha256, write_atomic
 from terrain_speed.artifacts import sha256_file as file_sha256
-from terrain_speed.baselines import ConstantSpeed, best_safe_constant_speed
-from terrain_speed.course import Course, CourseError, load_course
-from terrain_speed.course_gen import verify_manifest
-from terrain_speed.faults import apply_faults, parse_faults
-from terrain_speed.sim import Controller, RunResult, Simulation
+from terrain_speed.control.baselines import ConstantSpeed
+from terrain_speed.control.controller import Controller
+from terrain_speed.sim.loop import RunResult, Simulation
+from terrain_speed.studies.best_constant import best_safe_constant_speed
+from terrain_speed.studies.course_gen import verify_manifest
+from terrain_speed.studies.faults import apply_faults, parse_faults
+from terrain_speed.world.course import Course, CourseError, load_course
 
 PLANNERS = ("adaptive", "constant", "curvature")
 EXECUTORS = ("local", "ray")
@@ -50,7 +52,7 @@ RAMP_MARGIN_M = 0.5  # about the vehicle's length: stuck at the foot or tumbling
 FORMAT_VERSION = 1
 # The best constant speed depends on the simulation and the constant-speed baseline, not on
 # the planner or the models: its records are keyed by that part of the code only.
-BEST_CONSTANT_CODE = "baselines"
+BEST_CONSTANT_CODE = "studies.best_constant"
 
 
 class CampaignError(ProblemError):
@@ -64,7 +66,7 @@ class PlannerChoice:
     name: str  # one of PLANNERS
     speed_mps: float | None = None  # constant: the speed (required)
     models_dir: str | None = None  # adaptive: the model files (None: the shipped set)
-    faults: tuple[str, ...] = ()  # 'KIND=LEVEL' specs (terrain_speed.faults)
+    faults: tuple[str, ...] = ()  # 'KIND=LEVEL' specs (terrain_speed.studies.faults)
     fault_seed: int = 0
     params: tuple[str, ...] = ()  # adaptive: 'NAME=VALUE' planner settings (`params_with`)
 
@@ -89,7 +91,7 @@ class PlannerChoice:
         if self.params and self.name != "adaptive":
             out.append("--param: only with --planner adaptive")
         elif self.params:
-            from terrain_speed.planner import params_with
+            from terrain_speed.planning.planner import params_with
 
             try:
                 params_with(self.params)
@@ -105,7 +107,9 @@ def load_models(models_dir: str | None) -> Any:
     """Returns the learned speed models (loaded once per process)."""
     if models_dir not in _MODELS_CACHE:
         try:
-            from terrain_speed.speed_models import LearnedSpeedModels  # learning layer: lazy
+            from terrain_speed.learning.speed_models import (
+                LearnedSpeedModels,  # learning layer: lazy
+            )
         except ImportError as err:
             raise CampaignError(f"--planner: adaptive needs the speed models ({err})") from None
         try:
@@ -125,7 +129,7 @@ def models_sha256(choice: PlannerChoice) -> str:
         return ""
     if choice.models_dir is not None:
         return directory_sha256(Path(choice.models_dir))
-    from terrain_speed.speed_models import DEFAULT_MODELS_DIR
+    from terrain_speed.learning.speed_models import DEFAULT_MODELS_DIR
 
     return directory_sha256(DEFAULT_MODELS_DIR)
 
@@ -136,14 +140,14 @@ def make_controller(choice: PlannerChoice) -> Controller:
         assert choice.speed_mps is not None
         return ConstantSpeed(choice.speed_mps)
     if choice.name == "curvature":
-        from terrain_speed.baselines import CurvatureParams, CurvatureRegulated
+        from terrain_speed.control.baselines import CurvatureParams, CurvatureRegulated
 
         params = CurvatureParams()
         if choice.speed_mps is not None:
             params = dataclasses.replace(params, max_speed_mps=choice.speed_mps)
         return CurvatureRegulated(params)
     if choice.name == "adaptive":
-        from terrain_speed.planner import AdaptivePlanner, params_with
+        from terrain_speed.planning.planner import AdaptivePlanner, params_with
 
         return AdaptivePlanner(load_models(choice.models_dir), params_with(choice.params))
     raise CampaignError(f"--planner: {choice.name!r} is not one of {', '.join(PLANNERS)}")

@@ -21,9 +21,9 @@ from typing import Any
 
 import numpy as np
 
-from terrain_speed import speed_models as sm
-from terrain_speed import train
-from terrain_speed.labels import write_json
+from terrain_speed.data.labels import write_json
+from terrain_speed.learning import speed_models as sm
+from terrain_speed.learning import train
 
 REPORT_FILE = "evaluation.json"
 FIG7_FILE = "fig7_traversability.png"

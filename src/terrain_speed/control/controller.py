@@ -1,0 +1,37 @@
+"""What a controller sees and what it must answer: the loop's side of the control layer.
+
+`sim` runs anything that satisfies `Controller`; the planner and the baselines implement it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Protocol
+
+from terrain_speed.world.course import Course
+from terrain_speed.world.geometry import ResampledPath
+
+
+@dataclasses.dataclass(slots=True)
+class Observation:
+    """What a controller sees at one tick (all world frame, SI units)."""
+
+    time_s: float
+    x_m: float
+    y_m: float
+    z_m: float
+    yaw_rad: float
+    speed_mps: float  # forward speed along the body x axis
+    path_index: int  # nearest resampled point on the active path
+    deviation_m: float  # distance to the active path
+
+
+class Controller(Protocol):
+    """Turns an observation into a (speed, yaw rate) command at each control tick."""
+
+    active_path: int  # index into course.paths of the path being followed
+    halted: str | None  # set when the controller has decided to stop for good, with why
+
+    def reset(self, course: Course, paths: list[ResampledPath]) -> None: ...
+
+    def __call__(self, obs: Observation) -> tuple[float, float]: ...

@@ -278,12 +278,15 @@ def test_best_constants_rerun_only_when_the_simulation_code_changes(tmp_path, mo
         "vehicle.pursuit",
         "world.course",
     } <= closure
-    assert not {
-        "planning.planner",
-        "learning.speed_models",
-        "studies.campaign",
-        "learning.train",
-    } & closure
+    assert (
+        not {
+            "planning.planner",
+            "learning.speed_models",
+            "studies.campaign",
+            "learning.train",
+        }
+        & closure
+    )
     _write(tmp_path, "a.yaml", FLAT)
     with_best = CampaignSettings(workers=1)
 

@@ -24,7 +24,6 @@ twice, without and with the overrides, side by side: the cost of an option.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import statistics
 import time
 from pathlib import Path
@@ -34,7 +33,7 @@ import numpy as np
 
 from terrain_speed.control.controller import Observation
 from terrain_speed.learning.speed_models import LearnedSpeedModels
-from terrain_speed.planning.planner import AdaptivePlanner, PlannerParams, params_with
+from terrain_speed.planning import AdaptivePlanner, PlannerParams, params_with
 from terrain_speed.sim.loop import Simulation
 from terrain_speed.studies.case_study import VARIANTS, course_path, with_variant
 from terrain_speed.studies.faults import SensedCourse
@@ -105,9 +104,9 @@ def main() -> None:
     for rule in args.rule or ["envelope", "table"]:
         for friction in (args.friction or ["per_point"]) if rule == "envelope" else ["-"]:
             print(f"--- reaction rule {rule!r}" + (f", {friction}" if rule == "envelope" else ""))
-            params = PlannerParams(reaction_rule=rule)
+            params = params_with([f"reaction.rule={rule}"])
             if rule == "envelope":
-                params = dataclasses.replace(params, envelope_friction=friction)
+                params = params_with([f"envelope.friction={friction}"], params)
             bench(models, course, args.repeats, params)
             if args.param:
                 print(f"    ... with {' '.join(args.param)}")
@@ -123,7 +122,7 @@ def bench_reset(models: LearnedSpeedModels, repeats: int) -> None:
         for route_cost in ("distance", "time"):
             times = []
             for _ in range(repeats):
-                planner = AdaptivePlanner(models, PlannerParams(route_cost=route_cost))
+                planner = AdaptivePlanner(models, params_with([f"routing.cost={route_cost}"]))
                 t0 = time.perf_counter()
                 planner.reset(course, paths)
                 times.append(time.perf_counter() - t0)
@@ -169,7 +168,7 @@ def bench_reset_batching(models: LearnedSpeedModels, repeats: int, noise_repeats
                 t0 = time.perf_counter()
                 planner.reset(sensed, paths)  # type: ignore[arg-type]
                 spent.append(time.perf_counter() - t0)
-                curves[how] = len(planner._curves)
+                curves[how] = len(planner.turn_speeds.cached_mus)
         print(
             f"reset ({label}): batched {statistics.median(times['batched']) * 1e3:.1f} ms, "
             f"one at a time {statistics.median(times['one at a time']) * 1e3:.1f} ms, "
@@ -185,7 +184,7 @@ def bench_reset_dir(models: LearnedSpeedModels, folder: Path) -> None:
         course = load_course(f)
         paths = Simulation(course).paths
         for rule, spent in times.items():
-            planner = AdaptivePlanner(models, PlannerParams(corner_rule=rule))
+            planner = AdaptivePlanner(models, params_with([f"corners.rule={rule}"]))
             t0 = time.perf_counter()
             planner.reset(course, paths)
             spent.append(time.perf_counter() - t0)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from terrain_speed.planning.planner import AdaptivePlanner
+from terrain_speed.planning import AdaptivePlanner
 from terrain_speed.world.course import Course, build_course, parse_course
 from terrain_speed.world.geometry import ResampledPath
 

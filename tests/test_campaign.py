@@ -261,7 +261,7 @@ def test_planner_settings_label_the_store_and_reach_the_planner():
     choice = PlannerChoice("adaptive", params=("alignment_ticks=0",), faults=("mu-bias=2",))
     assert choice.label() == "adaptive+alignment_ticks=0+mu-bias=2"
     assert choice.problems() == []
-    assert make_controller(choice).params.alignment_ticks == 0  # type: ignore[attr-defined]
+    assert make_controller(choice).params.alignment.ticks == 0  # type: ignore[attr-defined]
     assert any("--param" in p for p in PlannerChoice("adaptive", params=("x=1",)).problems())
 
 

@@ -12,7 +12,8 @@ import pytest
 from test_planner import AnalyticModels
 
 from terrain_speed.learning.speed_models import LearnedSpeedModels
-from terrain_speed.planning.planner import BOUND_UPHILL_MAX, AdaptivePlanner, PlannerParams
+from terrain_speed.planning import AdaptivePlanner, params_with
+from terrain_speed.planning.trace import BOUND_UPHILL_MAX
 from terrain_speed.reporting.report import ReportError, markdown_table, read_results, write_results
 from terrain_speed.sim.loop import Simulation
 from terrain_speed.studies import case_study as casestudy
@@ -135,7 +136,7 @@ def test_learned_adaptive_climbs_ramp_b_without_flipping_at_mu_1(base, learned):
     # maximum the planner arrived at ~1.9 m/s and flipped. Both reaction rules bound it.
     course = with_variant(base, VARIANTS["walls"], 1.0)
     for rule in ("envelope", "table"):
-        planner = AdaptivePlanner(learned, PlannerParams(reaction_rule=rule))
+        planner = AdaptivePlanner(learned, params_with([f"reaction.rule={rule}"]))
         r = Simulation(course).run(planner)
         assert r.success and not r.flipped, (rule, r.abort_reason)
         assert r.path_taken == "main"
@@ -150,7 +151,9 @@ def test_learned_envelope_beats_the_table_rule_on_ice(base, learned):
     # for long stretches; the braking envelope only slows where braking must start.
     course = with_variant(base, VARIANTS["open"], 0.009)
     runs = {
-        rule: Simulation(course).run(AdaptivePlanner(learned, PlannerParams(reaction_rule=rule)))
+        rule: Simulation(course).run(
+            AdaptivePlanner(learned, params_with([f"reaction.rule={rule}"]))
+        )
         for rule in ("envelope", "table")
     }
     for rule, r in runs.items():

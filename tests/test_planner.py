@@ -11,7 +11,14 @@ from planner_helpers import course_of, reset_planner, zoned_course_of
 
 from terrain_speed.control.controller import Observation
 from terrain_speed.control.speed_interface import SpeedPrediction
-from terrain_speed.planning.planner import (
+from terrain_speed.planning import AdaptivePlanner, PlannerParams, params_with
+from terrain_speed.planning.alignment import alignment_gate, friction_eps_rad
+from terrain_speed.planning.envelope import braking_envelope, envelope_bound_mps
+from terrain_speed.planning.guards import Runaway
+from terrain_speed.planning.ramp_bounds import speed_decision
+from terrain_speed.planning.reaction import turn_angle_rad
+from terrain_speed.planning.terrain import split_mu_at
+from terrain_speed.planning.trace import (
     BOUND_DOWNHILL,
     BOUND_FALLBACK,
     BOUND_HALT,
@@ -19,13 +26,6 @@ from terrain_speed.planning.planner import (
     BOUND_SWITCH,
     BOUND_UPHILL,
     BOUND_UPHILL_MAX,
-    AdaptivePlanner,
-    PlannerParams,
-    alignment_gate,
-    braking_envelope,
-    envelope_bound_mps,
-    speed_decision,
-    turn_angle_rad,
 )
 from terrain_speed.sim.loop import Simulation
 from terrain_speed.world.course import Course, build_course, parse_course
@@ -194,10 +194,10 @@ def _grip_then_ice(corner_x: float, ice_from_x: float):  # type: ignore[no-untyp
 def _envelope_at(  # type: ignore[no-untyped-def]
     course, x: float, friction: str, corner_rule: str = "patch_distance"
 ) -> float:
-    params = PlannerParams(envelope_friction=friction, corner_rule=corner_rule)
+    params = params_with([f"envelope_friction={friction}", f"corner_rule={corner_rule}"])
     planner = AdaptivePlanner(AnalyticModels(), params)
     (path,) = _reset(planner, course)
-    planner._previous_mps = planner._target_mps = 2.0
+    planner.rolling_start(2.0)
     return _command_at(planner, path, x, 0.0, 2.0)
 
 
@@ -207,7 +207,7 @@ def test_the_envelope_brakes_on_grip_at_grips_rate_before_ice():
     # the grip up to the ice at the grip's rate, so it may still drive at the top speed.
     course = _grip_then_ice(corner_x=24.0, ice_from_x=18.0)
     p, models = PlannerParams(), AnalyticModels()
-    a_ice = p.brake_safety_factor * models.braking_decel_mps2(0.02)
+    a_ice = p.braking.safety_factor * models.braking_decel_mps2(0.02)
     v_ice = models.flat_max_speed(0.02, math.pi / 2, 1.0).value_mps
     lowest = _envelope_at(course, 10.0, "lowest")
     assert lowest == pytest.approx(math.sqrt(v_ice**2 + 2 * a_ice * (14.0 - p.envelope_reach_m)))
@@ -292,9 +292,10 @@ def test_batched_turn_curves_plan_what_one_query_at_a_time_plans():
     for models in (LearnedSpeedModels.load(), _OneQueryAtATime(LearnedSpeedModels.load())):
         planner = AdaptivePlanner(models, PlannerParams())
         (path,) = _reset(planner, course)
-        planner._previous_mps = planner._target_mps = 2.0
+        planner.rolling_start(2.0)
         commands.append([_command_at(planner, path, x, 0.0, 2.0) for x in (12.0, 16.0, 19.0)])
-        curves.append(planner._curves)
+        speeds = planner.turn_speeds
+        curves.append({mu: speeds.curve(mu) for mu in speeds.cached_mus})
     assert len(curves[0]) > 1 and curves[0].keys() == curves[1].keys()
     for mu, curve in curves[0].items():
         for mine, theirs in zip(curve, curves[1][mu], strict=True):
@@ -305,9 +306,9 @@ def test_batched_turn_curves_plan_what_one_query_at_a_time_plans():
     analytic = AnalyticModels()
     planner = AdaptivePlanner(analytic, PlannerParams())
     _reset(planner, course)
-    curve = planner._turn_curve(0.3)
+    curve = planner.turn_speeds.curve(0.3)
     assert curve is not None
-    expected = [analytic.flat_max_speed(0.3, t, planner._delta_flat_m).value_mps for t in curve[0]]
+    expected = [analytic.flat_max_speed(0.3, t, planner.delta_flat_m).value_mps for t in curve[0]]
     np.testing.assert_allclose(curve.speed_mps, np.minimum.accumulate(expected), atol=1e-12)
 
 
@@ -340,9 +341,9 @@ def test_arc_speed_takes_an_arc_at_its_friction_limit_and_nothing_else(kind, at_
     course = _bend_course(kind)
     commands = []
     for arc_speed in (False, True):
-        planner = AdaptivePlanner(AnalyticModels(), PlannerParams(arc_speed=arc_speed))
+        planner = AdaptivePlanner(AnalyticModels(), params_with([f"arc_speed={arc_speed}"]))
         (path,) = _reset(planner, course)
-        planner._previous_mps = planner._target_mps = 2.0
+        planner.rolling_start(2.0)
         i = int(np.searchsorted(path.s_m, at_m))
         x, y = path.points_m[i]
         speed, _ = planner(_obs(x, y, float(path.heading_rad[i]) + off_rad, path, v=2.0))
@@ -365,7 +366,7 @@ def test_a_corner_on_grip_is_taken_at_the_ices_speed_when_ice_follows_it(ice_aft
     v_ice = models.flat_max_speed(0.02, math.pi / 2, 1.0).value_mps
     planner = AdaptivePlanner(models, p)
     (path,) = _reset(planner, course)
-    planner._previous_mps = planner._target_mps = 2.0
+    planner.rolling_start(2.0)
     v = _command_at(planner, path, 10.0 - p.envelope_reach_m, 0.0, 2.0)
     assert (v <= v_ice + 1e-9) is on_ice and v > 0.0, planner.decision_trace()["why"][-1]
 
@@ -378,7 +379,7 @@ STRAIGHT = [{"name": "s", "waypoints": [[0, 0], [30, 0]]}]
 def test_non_finite_observation_commands_a_stop_and_then_halts(bad):
     planner = AdaptivePlanner(AnalyticModels())
     (path,) = _reset(planner, _course(STRAIGHT))
-    ticks = round(planner.params.fallback_halt_s / planner.params.control_dt_s)
+    ticks = round(planner.params.fallback.halt_s / planner.params.control_dt_s)
     for k in range(ticks):
         o = _obs(1.0, 0.0, 0.0, path, t=0.02 * k, v=1.0)
         if bad == "x":
@@ -402,7 +403,7 @@ def test_a_transient_fault_stops_one_tick_only():
     (path,) = _reset(planner, _course(STRAIGHT))
     bad = _obs(math.nan, 0.0, 0.0, path)
     assert planner(bad)[0] == 0.0
-    for k in range(planner.params.alignment_ticks + 1):
+    for k in range(planner.params.alignment.ticks + 1):
         v, _ = planner(_obs(1.0, 0.0, 0.0, path, t=0.02 * (k + 1)))
     assert v == pytest.approx(2.0) and planner.halted is None
 
@@ -425,13 +426,13 @@ def test_speed_never_exceeds_top_speed():
 
 def test_alignment_check_delays_speeding_up_and_trace_says_why():
     # Eq. 4 as the paper has it (one epsilon): the friction rule is tested below.
-    params = PlannerParams(traction_accel_share=math.inf, alignment_eps_rule="fixed")
+    params = params_with(["traction_accel_share=inf", "alignment_eps_rule=fixed"])
     planner = AdaptivePlanner(AnalyticModels(), params)
     (path,) = _reset(planner, _course(STRAIGHT))
-    n_a = planner.params.alignment_ticks
+    n_a = planner.params.alignment.ticks
     # Parked, lined up with the path: not mid-swing, so the first tick may speed up.
     assert planner(_obs(0.0, 0.0, 0.0, path, t=0.0))[0] == 2.0
-    planner._previous_mps = planner._target_mps = 0.5  # as if braked for a turn just passed
+    planner.rolling_start(0.5)  # as if braked for a turn just passed
     # Misaligned by more than epsilon: the counter restarts and the speed is held...
     planner(_obs(1.0, 0.0, 0.5, path, t=0.02))
     trace = planner.decision_trace()
@@ -450,28 +451,28 @@ def test_friction_eps_counts_as_aligned_what_the_tyres_can_correct(mu, rises):
     # eq. 4 passes after n_a ticks; on mu 0.02 not, and the speed stays held.
     course = _course(STRAIGHT, mu=mu)
     for rule in ("fixed", "friction"):
-        params = PlannerParams(alignment_eps_rule=rule)
+        params = params_with([f"alignment_eps_rule={rule}"])
         planner = AdaptivePlanner(AnalyticModels(), params)
         (path,) = _reset(planner, course)
         planner(_obs(1.0, 0.0, 0.0, path, t=0.0))
         # As if a turn just passed had braked it and left it swinging (the count restarted).
-        planner._previous_mps = planner._target_mps = 0.2
-        planner._aligned_ticks = 0
-        n_a = params.alignment_ticks
+        planner.rolling_start(0.2)
+        n_a = params.alignment.ticks
         vs = [planner(_obs(1.0, 0.0, 0.3, path, t=0.02 * (k + 1)))[0] for k in range(n_a + 1)]
         assert vs[: n_a - 1] == [0.2] * (n_a - 1)
         assert (vs[-1] > 0.2) == (rises and rule == "friction"), (rule, vs)
     # The rule's epsilon (eq. 4 passes within the fixed one too): the correction's lateral
     # acceleration within sqrt(1 - 0.5^2) mu g, gain * v * e <= that ...
-    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(alignment_eps_rule="friction"))
+    planner = AdaptivePlanner(AnalyticModels(), params_with(["alignment_eps_rule=friction"]))
     (path,) = _reset(planner, course)
     on_path = _obs(1.0, 0.0, 0.0, path)
-    eps = planner._friction_eps_rad(0, 10, 2.0, on_path)
-    room = planner._delta_flat_m
+    terrain, delta = planner.terrain(0), planner.delta_flat_m
+    eps = friction_eps_rad(terrain, 10, 2.0, on_path, delta, planner.params)
+    room = planner.delta_flat_m
     assert eps == pytest.approx(min(math.sqrt(0.75) * mu * G_MPS2 / 4.0, 2.0 * room / 2.0))
     # ... and the drift while correcting, v e / gain, within the room left beside the path.
     beside = _obs(1.0, 0.5 * room, 0.0, path)
-    slow = planner._friction_eps_rad(0, 10, 0.1, beside)
+    slow = friction_eps_rad(terrain, 10, 0.1, beside, delta, planner.params)
     assert slow == pytest.approx(min(math.sqrt(0.75) * mu * G_MPS2 / 0.2, 2.0 * 0.5 * room / 0.1))
 
 
@@ -479,7 +480,7 @@ def test_friction_eps_counts_as_aligned_what_the_tyres_can_correct(mu, rises):
 def test_a_vehicle_parked_off_heading_waits_for_eq_4(rule, mu):
     # 0.5 rad off at rest: eq. 4 holds it with one epsilon; the friction rule holds it where
     # pursuit's correction at the speed asked would slip (mu 0.05).
-    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(alignment_eps_rule=rule))
+    planner = AdaptivePlanner(AnalyticModels(), params_with([f"alignment_eps_rule={rule}"]))
     (path,) = _reset(planner, _course(STRAIGHT, mu=mu))
     assert planner(_obs(0.0, 0.0, 0.5, path))[0] == 0.0
     assert planner.decision_trace()["bound"][-1] == "alignment_hold"
@@ -520,7 +521,7 @@ def test_replans_to_the_next_path_by_priority_when_a_ramp_is_untraversable():
 def test_by_predicted_time_a_path_the_planner_would_refuse_ranks_last():
     # The same course by predicted time: main's climb (0.4 rad on mu 0.09) is
     # untraversable, so main is never started on; the detour (shorter than "long") is.
-    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(route_cost="time"))
+    planner = AdaptivePlanner(AnalyticModels(), params_with(["route_cost=time"]))
     paths = _reset(planner, _blocked_main_course())
     assert planner.active_path == 2
     (ranked,) = [e for e in planner.decision_trace()["events"] if e.startswith("route by")]
@@ -545,22 +546,22 @@ def test_by_predicted_time_a_longer_path_on_grip_beats_a_corner_on_ice():
         "zones": [{"friction": 0.01, "polygon": [[6, -3], [14, -3], [14, 4], [6, 4]]}],
     }
     course = build_course(parse_course(spec))
-    by_distance = AdaptivePlanner(AnalyticModels(), PlannerParams(route_cost="distance"))
+    by_distance = AdaptivePlanner(AnalyticModels(), params_with(["route_cost=distance"]))
     _reset(by_distance, course)
     assert by_distance.active_path == 0
-    by_time = AdaptivePlanner(AnalyticModels(), PlannerParams(route_cost="time"))
+    by_time = AdaptivePlanner(AnalyticModels(), params_with(["route_cost=time"]))
     _reset(by_time, course)
     assert by_time.active_path == 1
-    short_s, long_s = by_time._route_time_s
+    short_s, long_s = by_time.route_time_s
     # Never faster than the top speed all the way; the icy corner costs more than 4 m.
     assert 24.0 / 2.0 < long_s < short_s
 
 
 def test_route_cost_and_corner_rule_are_validated():
     with pytest.raises(ValueError, match="route_cost"):
-        PlannerParams(route_cost="length")
+        params_with(["route_cost=length"])
     with pytest.raises(ValueError, match="corner_rule"):
-        PlannerParams(corner_rule="square")
+        params_with(["corner_rule=square"])
 
 
 def test_a_switch_at_speed_onto_a_path_at_an_angle_brakes_first():
@@ -748,7 +749,7 @@ def test_a_yaw_swung_into_the_next_turn_does_not_hide_it(reference: str, turn_de
     # Against the yaw alone both legs look 45 degrees off (and the nearer one binds);
     # against the path too, the corner is 90 degrees and it binds.
     course = _course([{"name": "p", "waypoints": [[0, 0], [3, 0], [3, 10]]}], mu=0.05)
-    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(turn_reference=reference))
+    planner = AdaptivePlanner(AnalyticModels(), params_with([f"turn_reference={reference}"]))
     path = _reset(planner, course)[0]
     planner(_obs(0.0, 0.0, math.radians(45.0), path))
     trace = planner.decision_trace()
@@ -816,7 +817,7 @@ def _hairpin_run(mu: float, rule: str):  # type: ignore[no-untyped-def]
     after = (LEG_M + LEG_M * math.cos(math.radians(135)), LEG_M * math.sin(math.radians(135)))
     course = _course([{"name": "p", "waypoints": [[0, 0], list(corner), list(after)]}], mu, 1.0)
     result = Simulation(course).run(
-        AdaptivePlanner(AnalyticModels(), PlannerParams(reaction_rule=rule))
+        AdaptivePlanner(AnalyticModels(), params_with([f"reaction_rule={rule}"]))
     )
     assert result.success, result.abort_reason
     return result
@@ -845,7 +846,7 @@ def test_envelope_rule_brakes_from_the_braking_distance_and_is_slow_at_the_turn(
     # speed, a = safety factor x the stopping deceleration, and the vehicle (not only the
     # command) is down to the turn speed where pure pursuit starts turning.
     p, models = PlannerParams(), AnalyticModels()
-    a = p.brake_safety_factor * models.braking_decel_mps2(mu)
+    a = p.braking.safety_factor * models.braking_decel_mps2(mu)
     v_turn = models.flat_max_speed(mu, math.radians(135), 1.0).value_mps
     expected = p.envelope_reach_m + (1.99**2 - v_turn**2) / (2 * a)
     result = _hairpin_run(mu, "envelope")
@@ -903,15 +904,15 @@ def test_the_traction_ramp_rises_slower_while_eq4_withholds_a_speed_up():
     course = _course([{"name": "p", "waypoints": [[0, 0], [30, 0]]}], 1.0, 3.0)
     tick = 9.81 * 0.02
     for share in (1.0, 0.5, 0.0):
-        planner = AdaptivePlanner(AnalyticModels(), PlannerParams(misaligned_ramp_share=share))
+        planner = AdaptivePlanner(AnalyticModels(), params_with([f"misaligned_ramp_share={share}"]))
         (path,) = _reset(planner, course)
         _command_at(planner, path, 2.0, 0.5, 0.5)  # the first tick passes eq. 4 parked
-        planner._previous_mps, planner._target_mps, planner._aligned_ticks = 0.5, 1.5, 0
+        planner.rolling_start(0.5, target_mps=1.5)
         v = _command_at(planner, path, 2.0, 0.5, 0.5)
         assert planner.decision_trace()["bound"][-1] in ("alignment_hold", "traction")
         assert v == pytest.approx(0.5 + share * tick), share
     with pytest.raises(ValueError, match="misaligned_ramp_share"):
-        PlannerParams(misaligned_ramp_share=1.5)
+        params_with([f"misaligned_ramp_share={1.5}"])
 
 
 def test_a_ramp_is_approached_at_a_crawl_when_not_lined_up_with_it():
@@ -919,10 +920,10 @@ def test_a_ramp_is_approached_at_a_crawl_when_not_lined_up_with_it():
     planner = AdaptivePlanner(AnalyticModels(), params)
     course = _ramp_course()
     (path,) = _reset(planner, course)
-    planner._previous_mps = planner._target_mps = 1.0  # arriving at 1 m/s
+    planner.rolling_start(1.0)  # arriving at 1 m/s
     # 1 m before the climb, 0.2 rad off its heading: at most the crawl speed.
     speeds = [_command_at(planner, path, 9.0, 0.2, 1.0) for _ in range(3)]
-    assert max(speeds) <= params.ramp_entry_crawl_mps + 1e-9
+    assert max(speeds) <= params.ramps.entry_crawl_mps + 1e-9
     # The first tick brakes from the arriving 1 m/s because of the ramp entry; later ticks
     # are held there by the alignment check as well.
     assert planner.decision_trace()["bound"][0] == "ramp_entry"
@@ -930,34 +931,34 @@ def test_a_ramp_is_approached_at_a_crawl_when_not_lined_up_with_it():
     planner2 = AdaptivePlanner(AnalyticModels(), params)
     (path2,) = _reset(planner2, course)
     aligned = max(_command_at(planner2, path2, 9.0, 0.0, 1.0) for _ in range(20))
-    assert aligned > params.ramp_entry_crawl_mps
+    assert aligned > params.ramps.entry_crawl_mps
 
 
 def test_no_speed_up_on_a_ramp():
     planner = AdaptivePlanner(AnalyticModels(), PlannerParams())
     (path,) = _reset(planner, _ramp_course())
     # Slow at the ramp's start, then on the ramp with the flat network wanting top speed.
-    planner._previous_mps = planner._target_mps = 0.4  # the command at the ramp
+    planner.rolling_start(0.4)  # the command at the ramp
     speeds = [_command_at(planner, path, 10.2 + 0.02 * k, 0.0, 0.4) for k in range(30)]
     assert max(speeds) <= 0.4 + 1e-9
 
 
 def test_brakes_so_it_could_stop_at_the_goal():
     params = PlannerParams()
-    assert params.stop_at_goal
+    assert params.envelope.stop_at_goal
     planner = AdaptivePlanner(AnalyticModels(), params)
     (path,) = _reset(planner, _course([{"name": "p", "waypoints": [[0, 0], [30, 0]]}], mu=0.01))
-    planner._previous_mps = 2.0
+    planner.rolling_start(2.0)
     near = _command_at(planner, path, 29.0, 0.0, 1.0)  # 1 m before the goal
-    a = params.brake_safety_factor * AnalyticModels().braking_decel_mps2(0.01)
+    a = params.braking.safety_factor * AnalyticModels().braking_decel_mps2(0.01)
     assert near <= math.sqrt(2.0 * a * 1.0) + 1e-6
     far = AdaptivePlanner(AnalyticModels(), params)
     (path_far,) = _reset(far, _course([{"name": "p", "waypoints": [[0, 0], [300, 0]]}], mu=0.01))
-    far._previous_mps = 2.0
+    far.rolling_start(2.0)
     assert _command_at(far, path_far, 29.0, 0.0, 1.0) > near
     # At (or, with a noisy pose, past) the path's end it still creeps on into the goal radius.
-    planner._previous_mps = 0.2
-    assert _command_at(planner, path, 30.0, 0.0, 0.2) == pytest.approx(params.alignment_creep_mps)
+    planner.rolling_start(0.2)
+    assert _command_at(planner, path, 30.0, 0.0, 0.2) == pytest.approx(params.alignment.creep_mps)
 
 
 class FastClimbModels(AnalyticModels):
@@ -1075,7 +1076,7 @@ def test_a_vehicle_short_of_a_climbs_minimum_near_it_is_not_let_onto_it():
         planner = AdaptivePlanner(FastClimbModels(), params)
         (path,) = _reset(planner, course)
         _command_at(planner, path, 0.0, 0.0, 0.0)  # judged from the start: reachable
-        for _ in range(params.climb_short_ticks):
+        for _ in range(params.ramps.climb_short_ticks):
             _command_at(planner, path, x, 0.0, 0.3)
         assert (planner.halted is not None) is halts, planner.halted
         if halts:
@@ -1111,7 +1112,7 @@ def test_standing_still_under_a_command_caps_the_yaw_rate_for_a_while():
     """Pinned (a turn's inner wheels braking on grip, the outer ones spinning on ice): after
     1 s without moving under >= 0.2 m/s, |omega| is capped so the inner wheels turn at half
     the speed, for 1 s; a vehicle that moves is never capped."""
-    from terrain_speed.planning.planner import VEHICLE_TRACK_M
+    from terrain_speed.planning.settings import VEHICLE_TRACK_M
 
     course = _course([{"name": "p", "waypoints": [[0, 0], [0.5, 0], [0.5, 20]]}], 1.0, 3.0)
     planner = AdaptivePlanner(AnalyticModels())
@@ -1180,19 +1181,37 @@ def test_a_vehicle_pushed_faster_than_commanded_on_split_mu_stops(
     zone_mu, speed_mps, last_speed_mps, stops
 ):
     params = PlannerParams()
-    planner = AdaptivePlanner(AnalyticModels(), params)
-    (path,) = _reset(planner, _edge_course(zone_mu))
-    planner(_obs(5.0, 0.0, 0.0, path, v=0.0))
-    planner._previous_mps, planner._last_speed_mps = 0.5, last_speed_mps
-    v, w = planner(_obs(5.1, 0.0, 0.0, path, v=speed_mps))
-    trace = planner.decision_trace()
-    assert (trace["bound"][-1] == BOUND_RUNAWAY) is stops
+    course = _edge_course(zone_mu)
+    events: list[str] = []
+    guard = Runaway(params, lambda o: split_mu_at(course, o.x_m, o.y_m, o.yaw_rad), events.append)
+
+    def at(v: float) -> Observation:
+        return Observation(0.0, 5.1, 0.0, 0.0, 0.0, v, 51, 0.0)
+
+    why = guard.check(at(speed_mps), previous_mps=0.5, last_speed_mps=last_speed_mps, on_ramp=False)
+    assert bool(why) is stops
     if not stops:
-        assert v > 0.0
         return
-    assert (v, w) == (0.0, 0.0) and "runaway" in trace["events"][-1]
-    # Stopped for runaway_stop_s whatever it then measures, then it goes on.
-    ticks = round(params.runaway_stop_s / params.control_dt_s)
+    assert "runaway" in events[-1]
+    # Stopped for runaway.stop_s whatever it then measures, then it goes on.
+    ticks = round(params.runaway.stop_s / params.control_dt_s)
+    for _ in range(ticks - 1):
+        assert guard.check(at(0.3), 0.0, 0.3, on_ramp=False)
+    assert guard.check(at(0.0), 0.0, 0.3, on_ramp=False) == ""
+    # Off split mu, or on a ramp (where gravity may push), it never fires.
+    assert guard.check(at(speed_mps), 0.5, last_speed_mps, on_ramp=True) == ""
+
+
+def test_the_planner_stops_for_a_runaway_and_then_goes_on():
+    params = PlannerParams()
+    planner = AdaptivePlanner(AnalyticModels(), params)
+    (path,) = _reset(planner, _edge_course(0.6))
+    planner(_obs(5.0, 0.0, 0.0, path, v=0.0))
+    planner.rolling_start(0.5)
+    v, w = planner(_obs(5.1, 0.0, 0.0, path, v=0.9))  # pushed 0.4 m/s over the command
+    trace = planner.decision_trace()
+    assert (v, w) == (0.0, 0.0) and trace["bound"][-1] == BOUND_RUNAWAY
+    ticks = round(params.runaway.stop_s / params.control_dt_s)
     for _ in range(ticks - 1):
         assert planner(_obs(5.1, 0.0, 0.0, path, v=0.3))[0] == 0.0
     assert planner(_obs(5.1, 0.0, 0.0, path, v=0.0))[0] > 0.0
@@ -1218,7 +1237,7 @@ def test_on_split_mu_at_the_start_a_path_off_the_heading_ranks_last():
             {"friction": 0.01, "polygon": [[7, -3], [13, -3], [13, 3], [7, 3]]},
         ],
     )
-    planner = AdaptivePlanner(AnalyticModels(), PlannerParams(route_cost="time"))
+    planner = AdaptivePlanner(AnalyticModels(), params_with(["route_cost=time"]))
     paths = _reset(planner, course)
     assert planner.active_path == 1  # by predicted time, at reset
     planner(_obs(0.0, 0.0, 0.0, paths[0]))
@@ -1229,7 +1248,7 @@ def test_on_split_mu_at_the_start_a_path_off_the_heading_ranks_last():
     planner(_obs(0.0, 0.0, math.pi / 2, paths[1], t=0.02))
     assert planner.active_path == 1
     # Facing "turn", it starts on it.
-    facing = AdaptivePlanner(AnalyticModels(), PlannerParams(route_cost="time"))
+    facing = AdaptivePlanner(AnalyticModels(), params_with(["route_cost=time"]))
     paths = _reset(facing, course)
     facing(_obs(0.0, 0.0, math.pi / 2, paths[1]))
     assert facing.active_path == 1
@@ -1256,7 +1275,7 @@ def test_a_replan_on_the_first_tick_is_not_undone_by_the_start_ranking():
         ],
         [{"friction": 0.01, "polygon": [[-3, -0.05], [0.3, -0.05], [0.3, -3], [-3, -3]]}],
     )
-    planner = AdaptivePlanner(FlakyRampModels(yes=2), PlannerParams(route_cost="time"))
+    planner = AdaptivePlanner(FlakyRampModels(yes=2), params_with(["route_cost=time"]))
     paths = _reset(planner, course)
     assert planner.active_path == 0
     planner(_obs(0.0, 0.0, 0.0, paths[0]))  # a's climb is now refused: onto b, once
@@ -1264,12 +1283,11 @@ def test_a_replan_on_the_first_tick_is_not_undone_by_the_start_ranking():
 
 
 def test_params_with_applies_overrides_by_type_and_names_bad_ones():
-    from terrain_speed.planning.planner import params_with
-
-    p = params_with(["alignment_ticks=0", "pursuit.gain=1.5", "stop_at_goal=false"])
-    assert (p.alignment_ticks, p.pursuit.gain, p.stop_at_goal) == (0, 1.5, False)
+    p = params_with(["alignment_ticks=0", "pursuit.gain=1.5", "envelope.stop_at_goal=false"])
+    assert (p.alignment.ticks, p.pursuit.gain, p.envelope.stop_at_goal) == (0, 1.5, False)
     assert params_with([]) == PlannerParams()
-    assert params_with(["reaction_rule=table"]).reaction_rule == "table"
+    assert params_with(["reaction_rule=table"]).reaction.rule == "table"
+    assert params_with(["reaction.rule=table"]) == params_with(["reaction_rule=table"])
     with pytest.raises(ValueError) as info:
         params_with(["warp=1", "alignment_eps_rad=nan", "pursuit.nope=2", "gain"])
     text = str(info.value)
@@ -1284,13 +1302,13 @@ def test_the_command_rises_at_most_mu_g_and_falls_at_once(mu):
     planner = AdaptivePlanner(AnalyticModels())
     (path,) = _reset(planner, _course(STRAIGHT, mu=mu))
     vs = [planner(_obs(1.0, 0.0, 0.0, path, t=0.02 * k))[0] for k in range(5)]
-    step = planner.params.traction_accel_share * mu * 9.81 * planner.params.control_dt_s
+    step = planner.params.traction.accel_share * mu * 9.81 * planner.params.control_dt_s
     assert np.diff([0.0, *vs]) == pytest.approx([step] * 5)
     trace = planner.decision_trace()
     assert trace["bound"][-1] == "traction" and "mu g" in trace["why"][-1]
     slow = AdaptivePlanner(BrokenModels(0.5))  # every network says 0.5 m/s
     (path,) = _reset(slow, _course(STRAIGHT, mu=mu))
-    slow._previous_mps = 2.0  # as if at top speed: the lower speed is taken at once
+    slow.rolling_start(2.0)  # as if at top speed: the lower speed is taken at once
     assert slow(_obs(1.0, 0.0, 0.0, path))[0] == pytest.approx(0.5)
 
 
@@ -1300,7 +1318,7 @@ def test_eq_4_holds_the_target_and_the_ramp_goes_on_to_it():
     would let it rise by one tick's worth per pass."""
     planner = AdaptivePlanner(AnalyticModels())
     (path,) = _reset(planner, _course(STRAIGHT, mu=0.1))
-    step = planner.params.traction_accel_share * 0.1 * 9.81 * planner.params.control_dt_s
+    step = planner.params.traction.accel_share * 0.1 * 9.81 * planner.params.control_dt_s
     vs = [planner(_obs(1.0, 0.0, 0.0, path))[0]]  # parked and aligned: the target is 2 m/s
     for k in range(9):
         yaw = 0.5 if k % 2 == 0 else 0.0  # misaligned every other tick

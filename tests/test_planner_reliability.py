@@ -12,13 +12,9 @@ from planner_helpers import course_of, reset_planner
 
 from terrain_speed.control.speed_interface import SpeedPrediction
 from terrain_speed.learning.speed_models import LearnedSpeedModels
-from terrain_speed.planning.planner import (
-    BOUND_FALLBACK,
-    BOUND_STALE,
-    AdaptivePlanner,
-    PlannerParams,
-    climb_energy_speed_mps,
-)
+from terrain_speed.planning import AdaptivePlanner, PlannerParams
+from terrain_speed.planning.ramps import climb_energy_speed_mps
+from terrain_speed.planning.trace import BOUND_FALLBACK, BOUND_STALE
 from terrain_speed.sim.loop import Simulation
 from terrain_speed.studies.faults import FaultyObservation, apply_faults, parse_faults
 from terrain_speed.world.geometry import ResampledPath
@@ -79,19 +75,19 @@ def test_a_stale_pose_caps_the_speed_then_stops_and_the_trace_says_why():
     planner = AdaptivePlanner(SimpleModels())
     (path,) = _reset(planner, _course(STRAIGHT))
     p = planner.params
-    for k in range(p.alignment_ticks + 2):  # fresh and aligned: up to top speed
+    for k in range(p.alignment.ticks + 2):  # fresh and aligned: up to top speed
         v, _ = planner(_obs(path, 1.0, 0.02 * k, 0.0))
     assert v == pytest.approx(2.0)
-    half = 0.5 * p.pose_stop_age_s
+    half = 0.5 * p.stale_pose.stop_age_s
     v_half, _ = planner(_obs(path, 1.0, 1.0, half))
-    v_old, w_old = planner(_obs(path, 1.0, 1.02, p.pose_stop_age_s + 0.1))
+    v_old, w_old = planner(_obs(path, 1.0, 1.02, p.stale_pose.stop_age_s + 0.1))
     assert v_half == pytest.approx(0.5 * p.top_speed_mps)
     assert v_old == 0.0 and math.isfinite(w_old) and planner.halted is None
     trace = planner.decision_trace()
     assert trace["bound"][-2:] == [BOUND_STALE, BOUND_STALE]
     assert "s old" in trace["why"][-2] and "stop until fresh" in trace["why"][-1]
     # A fresh pose again: no stale bound, and the speed comes back (after eq. 4's hold).
-    for k in range(p.alignment_ticks + 2):
+    for k in range(p.alignment.ticks + 2):
         v, _ = planner(_obs(path, 1.0, 1.04 + 0.02 * k, 0.0))
     assert v == pytest.approx(2.0) and planner.decision_trace()["bound"][-1] != BOUND_STALE
 
@@ -133,7 +129,7 @@ def test_a_climb_minimum_below_the_energy_floor_is_raised_to_it():
     (path,) = _reset(planner, course)
     planner(_obs(path, 0.0, 0.0, 0.0))
     judged = planner.decision_trace()["ramp_judgements"]["p/0"]
-    floor = climb_energy_speed_mps(0.5, 0.5, 2.0, planner.params.climb_energy_factor)
+    floor = climb_energy_speed_mps(0.5, 0.5, 2.0, planner.params.ramps.climb_energy_factor)
     assert 0.2 < floor < 2.0
     assert judged["traversable"] and judged["bound"]["value_mps"] == pytest.approx(floor)
     assert "energy floor" in judged["bound"]["note"]
@@ -199,10 +195,10 @@ def test_held_at_rest_inside_a_corner_the_vehicle_creeps_after_a_while():
     planner = AdaptivePlanner(SimpleModels())
     (path,) = _reset(planner, course)
     p = planner.params
-    ticks = round(p.alignment_hold_max_s / p.control_dt_s)
+    ticks = round(p.alignment.hold_max_s / p.control_dt_s)
     obs = [_obs(path, 9.6, p.control_dt_s * k, 0.0) for k in range(ticks + 1)]
     vs = [planner(o)[0] for o in obs]
     first = next(k for k, v in enumerate(vs) if v > 0.0)
     assert first == ticks - 1  # held for alignment_hold_max_s, then moving
-    assert vs[-1] == pytest.approx(p.alignment_creep_mps)
+    assert vs[-1] == pytest.approx(p.alignment.creep_mps)
     assert "creeping" in planner.decision_trace()["why"][first]

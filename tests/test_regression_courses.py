@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from terrain_speed.learning.speed_models import LearnedSpeedModels
-from terrain_speed.planning.planner import AdaptivePlanner, PlannerParams
+from terrain_speed.planning import AdaptivePlanner, params_with
 from terrain_speed.sim.loop import RunResult, Simulation
 from terrain_speed.studies.campaign import untraversable_entry
 from terrain_speed.world.course import load_course
@@ -97,7 +97,7 @@ def test_route_by_predicted_time_takes_the_faster_path_safely(
 ) -> None:
     path = DATA / "regression_courses" / name
     course = load_course(path)
-    result = Simulation(course).run(AdaptivePlanner(models, PlannerParams(route_cost="time")))
+    result = Simulation(course).run(AdaptivePlanner(models, params_with(["routing.cost=time"])))
     assert result.success and not result.wall_contact, result.abort_reason
     assert untraversable_entry(course, result) == ""
     assert result.path_taken == path_name
@@ -110,6 +110,8 @@ def test_arc_speed_keeps_an_off_heading_start_on_ice_safe(models: LearnedSpeedMo
     # 1.9 m/s as if on an 8 m arc, and the vehicle slid into the wall.
     path = DATA / "regression_courses" / "smooth402_course_0078.yaml"
     course = load_course(path)
-    result = Simulation(course).run(AdaptivePlanner(models, PlannerParams(arc_speed=True)))
+    result = Simulation(course).run(
+        AdaptivePlanner(models, params_with(["envelope.arc_speed=true"]))
+    )
     assert result.success and not result.wall_contact, result.abort_reason
     assert not result.deviation_violation and not result.flipped

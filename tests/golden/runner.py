@@ -11,7 +11,7 @@ import numpy as np
 from golden.cases import Case
 from terrain_speed.control.baselines import ConstantSpeed, CurvatureRegulated
 from terrain_speed.learning.speed_models import LearnedSpeedModels
-from terrain_speed.planning.planner import AdaptivePlanner, params_with
+from terrain_speed.planning import AdaptivePlanner, params_with
 from terrain_speed.sim.loop import Simulation
 from terrain_speed.studies.faults import apply_faults, parse_faults
 from terrain_speed.world.course import load_course

@@ -68,7 +68,7 @@ def run(
     """Drive a course with a planner (paper section VI) and report the outcome."""
     from terrain_speed.control.baselines import ConstantSpeed, CurvatureRegulated
     from terrain_speed.control.controller import Controller
-    from terrain_speed.planning.planner import AdaptivePlanner, PlannerParams, params_with
+    from terrain_speed.planning import AdaptivePlanner, PlannerParams, params_with
     from terrain_speed.sim.loop import Simulation
 
     with _plan_errors():

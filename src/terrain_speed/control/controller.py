@@ -11,6 +11,9 @@ from typing import Protocol
 from terrain_speed.world.course import Course
 from terrain_speed.world.geometry import ResampledPath
 
+CONTROL_RATE_HZ = 50.0  # the loop calls a controller this often (a Jackal's cmd_vel rate)
+CONTROL_DT_S = 1.0 / CONTROL_RATE_HZ
+
 
 @dataclasses.dataclass(slots=True)
 class Observation:

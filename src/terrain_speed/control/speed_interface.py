@@ -12,6 +12,10 @@ from typing import Protocol
 
 import numpy as np
 
+# The ramp trials run out this far past the ramp's end, straight on the ramp's own mu: what the
+# ramp models vouch for past a ramp (trials.RampTrial.run_out_m is this value).
+RAMP_RUN_OUT_M = 1.5
+
 
 @dataclasses.dataclass(frozen=True)
 class SpeedPrediction:

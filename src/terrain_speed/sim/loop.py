@@ -14,7 +14,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from terrain_speed.control.controller import Controller, Observation
+from terrain_speed.control.controller import CONTROL_RATE_HZ, Controller, Observation
 from terrain_speed.sim.scene import PhysicsParams, build_model
 from terrain_speed.vehicle.jackal import WHEEL_NAMES, VehicleParams
 from terrain_speed.world.course import Course, CourseError
@@ -25,7 +25,7 @@ from terrain_speed.world.geometry import ResampledPath
 class LoopParams:
     """Settings of the control loop and of the run's verdicts."""
 
-    control_rate_hz: float = 50.0
+    control_rate_hz: float = CONTROL_RATE_HZ
     path_spacing_m: float = 0.1  # resampling of every path (pursuit and deviation)
     goal_radius_m: float = 0.3  # reached goal: this close to the last waypoint
     flip_tilt_rad: float = 1.2  # flipped: body up-axis more than this from vertical

@@ -91,7 +91,7 @@ class PlannerChoice:
         if self.params and self.name != "adaptive":
             out.append("--param: only with --planner adaptive")
         elif self.params:
-            from terrain_speed.planning.planner import params_with
+            from terrain_speed.planning import params_with
 
             try:
                 params_with(self.params)
@@ -147,7 +147,7 @@ def make_controller(choice: PlannerChoice) -> Controller:
             params = dataclasses.replace(params, max_speed_mps=choice.speed_mps)
         return CurvatureRegulated(params)
     if choice.name == "adaptive":
-        from terrain_speed.planning.planner import AdaptivePlanner, params_with
+        from terrain_speed.planning import AdaptivePlanner, params_with
 
         return AdaptivePlanner(load_models(choice.models_dir), params_with(choice.params))
     raise CampaignError(f"--planner: {choice.name!r} is not one of {', '.join(PLANNERS)}")

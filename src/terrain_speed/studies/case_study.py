@@ -23,7 +23,7 @@ from terrain_speed.artifacts import code_sha256, sha256_bytes, write_atomic
 from terrain_speed.control.baselines import ConstantSpeed, CurvatureRegulated
 from terrain_speed.control.controller import Controller
 from terrain_speed.control.speed_interface import SpeedModels
-from terrain_speed.planning.planner import AdaptivePlanner, PlannerParams
+from terrain_speed.planning import AdaptivePlanner, PlannerParams
 from terrain_speed.sim.loop import LoopParams, RunResult, Simulation
 from terrain_speed.sim.scene import PhysicsParams
 from terrain_speed.studies.best_constant import best_safe_constant_speed

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from terrain_speed.control.baselines import ConstantSpeed
+from terrain_speed.control.speed_interface import RAMP_RUN_OUT_M
 from terrain_speed.sim.loop import LoopParams, RunResult, Simulation
 from terrain_speed.sim.scene import PhysicsParams
 from terrain_speed.vehicle.jackal import VehicleParams
@@ -131,7 +132,7 @@ class RampTrial:
     speed_mps: float
     delta_m: float = 1.0
     run_up_m: float = 1.5
-    run_out_m: float = 1.5
+    run_out_m: float = RAMP_RUN_OUT_M
 
     def course(self) -> Course:
         """Returns the trial's course (starting raised when the ramp descends)."""

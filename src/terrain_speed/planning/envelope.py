@@ -1,0 +1,166 @@
+"""The braking envelope (beyond the paper): the speed from which braking still reaches every
+turn's speed ahead in time.
+
+Point j ahead (distance s_j, turn speed v_turn of its eq. 3 angle) allows
+sqrt(v_turn_j^2 + 2 W_j) now, W_j the braking work per unit mass over the first s_j - margin
+metres; the envelope is the least of these over the braking horizon (the current point
+included). On a stretch that bends one way with a radius of a metre or more (an arc, not a
+sharp corner), the arc trials vouch for sqrt(mu g R) (`EnvelopeSettings.arc_speed`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from terrain_speed.planning.settings import PlannerParams
+from terrain_speed.planning.terrain import PathTerrain
+from terrain_speed.planning.turn_speed import TurnSpeeds
+from terrain_speed.world.geometry import wrap_angle
+
+GRAVITY_MPS2 = 9.81
+# The arc trials' box (`sweep arc`): radii, turns, mu and the corridor they kept (0.47 m).
+ARC_RADIUS_MIN_M, ARC_RADIUS_MAX_M = 1.0, 8.0
+ARC_TURN_MAX_RAD = math.radians(135.0)
+ARC_MU_MIN = 0.02
+ARC_DELTA_MIN_M = 0.5
+
+
+def braking_envelope(
+    turn_speed_mps: np.ndarray,
+    ahead_m: np.ndarray,
+    decel_mps2: float | np.ndarray,
+    margin_m: float,
+) -> tuple[float, int]:
+    """Returns (allowed speed now, index of the binding point).
+
+    `ahead_m` is non-decreasing; `decel_mps2` is one deceleration, or one per point (from
+    point k to point k + 1), integrated along the points in closed form.
+    """
+    room = np.maximum(ahead_m - margin_m, 0.0)
+    if np.ndim(decel_mps2) == 0:
+        work = float(decel_mps2) * room
+    else:
+        decel = np.asarray(decel_mps2, dtype=float)
+        along = np.concatenate(([0.0], np.cumsum(decel[:-1] * np.diff(ahead_m))))
+        work = np.interp(room, ahead_m, along)
+    allowed_sq = turn_speed_mps * turn_speed_mps + 2.0 * work
+    k = int(np.argmin(allowed_sq))
+    return math.sqrt(float(allowed_sq[k])), k
+
+
+def envelope_bound_mps(
+    bound_mps: float, ahead_m: float, decel_mps2: float, margin_m: float
+) -> float:
+    """Returns the speed allowed now by a speed limit `ahead_m` away (braking at decel_mps2)."""
+    return math.sqrt(bound_mps * bound_mps + 2.0 * decel_mps2 * max(ahead_m - margin_m, 0.0))
+
+
+def turn_angles_rad(heading_rad: np.ndarray, yaw_rad: float, reference: str) -> np.ndarray:
+    """Returns eq. 3's turn at each point: |path heading - yaw| ("yaw"), or the larger of that
+    and the turn against the path's heading at the first point ("yaw_and_path")."""
+    theta = np.abs(np.remainder(heading_rad - yaw_rad + math.pi, 2.0 * math.pi) - math.pi)
+    if reference == "yaw_and_path":
+        theta = np.maximum(theta, np.abs(wrap_angle(heading_rad - heading_rad[0])))
+    return theta
+
+
+class EnvelopeAt(NamedTuple):
+    """The envelope at one point: the speed it allows and what bound it."""
+
+    speed_mps: float
+    binding: int  # index of the binding point, counted from the vehicle's
+    theta_rad: np.ndarray  # every point's turn angle
+    mu: float | np.ndarray  # every point's turn mu (one float where it is uniform)
+
+
+def _turn_speeds(
+    theta: np.ndarray, mu_pts: float | np.ndarray, speeds: TurnSpeeds
+) -> np.ndarray | None:
+    """Returns each point's turn speed from the curve of its mu (None: a broken model)."""
+    if isinstance(mu_pts, float):
+        cached = speeds.curve(mu_pts)
+        if cached is None:
+            return None
+        return np.interp(theta, cached.grid_rad, cached.speed_mps)
+    v_turn = np.empty(len(theta))  # a running minimum: each mu holds one block of points
+    edges = [0, *(np.flatnonzero(mu_pts[1:] != mu_pts[:-1]) + 1).tolist(), len(theta)]
+    for a, b in zip(edges[:-1], edges[1:], strict=False):
+        cached = speeds.curve(float(mu_pts[a]))
+        if cached is None:
+            return None
+        v_turn[a:b] = np.interp(theta[a:b], cached.grid_rad, cached.speed_mps)
+    return v_turn
+
+
+def _arc_speeds(
+    v_turn: np.ndarray,
+    theta: np.ndarray,
+    mu_pts: float | np.ndarray,
+    radius: np.ndarray,
+    side: np.ndarray,
+    top_speed_mps: float,
+) -> np.ndarray:
+    """Returns the turn speeds raised to sqrt(mu g R) where the path from the vehicle to a
+    point bends one way with radius >= 1 m everywhere (within the arc trials' box)."""
+    r_min = np.minimum.accumulate(radius)
+    left = np.maximum.accumulate(side > 0)
+    right = np.maximum.accumulate(side < 0)
+    mu_arc = np.broadcast_to(np.asarray(mu_pts, dtype=float), theta.shape)
+    arc = (
+        (r_min >= ARC_RADIUS_MIN_M)
+        & ~(left & right)
+        & (theta <= ARC_TURN_MAX_RAD)
+        & (mu_arc >= ARC_MU_MIN)
+    )
+    if not arc.any():
+        return v_turn
+    v_arc = np.sqrt(np.minimum(mu_arc, 1.0) * GRAVITY_MPS2 * np.minimum(r_min, ARC_RADIUS_MAX_M))
+    return np.where(arc, np.maximum(v_turn, np.minimum(v_arc, top_speed_mps)), v_turn)
+
+
+def turn_envelope(
+    terrain: PathTerrain,
+    i: int,
+    yaw_rad: float,
+    reach: tuple[float, float, float],
+    speeds: TurnSpeeds,
+    params: PlannerParams,
+) -> EnvelopeAt | str:
+    """Returns the envelope at point i for a vehicle heading `yaw_rad`, or why it cannot be
+    had (the caller falls back). `reach` is (mu, decel, horizon) of `horizon.mu_and_horizon`
+    (the "lowest" friction form brakes at that decel and turns on that mu alone)."""
+    mu, decel, horizon_m = reach
+    env = params.envelope
+    path = terrain.path
+    j = min(len(path), i + 1 + int(horizon_m / path.spacing_m))
+    theta = turn_angles_rad(path.heading_rad[i:j], yaw_rad, env.turn_reference)
+    mu_pts: float | np.ndarray = mu
+    decel_pts: float | np.ndarray = decel
+    if env.friction == "per_point":
+        ahead_decel = terrain.decel_mps2[i:j]
+        if not (terrain.decel_ok or np.all(np.isfinite(ahead_decel) & (ahead_decel > 0.0))):
+            return "braking deceleration not usable ahead"
+        one_decel = terrain.decel_run_end[i] >= j - 1
+        decel_pts = float(ahead_decel[0]) if one_decel else ahead_decel
+        if terrain.turn_mu_run_end[i] < j - 1:
+            mu_pts = np.minimum.accumulate(terrain.turn_mu[i:j])
+        else:
+            mu_pts = float(terrain.turn_mu[i])
+    v_turn = _turn_speeds(theta, mu_pts, speeds)
+    if v_turn is None:
+        return "flat prediction not finite on the turn-speed grid"
+    # The arc trials entered their arc lined up with the path: a heading off the path is a
+    # turn of its own, not the path's bend.
+    if (
+        terrain.bends is not None
+        and speeds.delta_m >= ARC_DELTA_MIN_M
+        and abs(wrap_angle(path.heading_rad[i] - yaw_rad)) <= params.alignment.eps_rad
+    ):
+        radius, side = terrain.bends
+        v_turn = _arc_speeds(v_turn, theta, mu_pts, radius[i:j], side[i:j], params.top_speed_mps)
+    s_m = float(path.s_m[i])
+    allowed, kb = braking_envelope(v_turn, path.s_m[i:j] - s_m, decel_pts, params.envelope_reach_m)
+    return EnvelopeAt(allowed, kb, theta, mu_pts)

@@ -82,10 +82,12 @@ def bench_predict() -> dict[str, float]:
 def bench_train(labels_dir: Path | None) -> tuple[float, str]:
     """Returns (wall seconds to train all six networks, which labels)."""
     from terrain_speed.learning import train  # imports JAX: after the numpy-only part
+    from terrain_speed.learning.synthetic_labels import write_synthetic_labels
+    from terrain_speed.learning.training_data import FLAT_LABELS
 
     with tempfile.TemporaryDirectory() as tmp:
-        if labels_dir is None or not (labels_dir / train.FLAT_LABELS).exists():
-            labels_dir, which = train.write_synthetic_labels(Path(tmp) / "labels"), "synthetic"
+        if labels_dir is None or not (labels_dir / FLAT_LABELS).exists():
+            labels_dir, which = write_synthetic_labels(Path(tmp) / "labels"), "synthetic"
         else:
             which = str(labels_dir)
         t0 = time.perf_counter()

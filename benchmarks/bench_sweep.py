@@ -5,7 +5,7 @@
     3-minute target (issue 3, section 6). The `seed` preset's wider ramp grid (10800 trials,
     3.75x) is timed by its own sweep summary (docs/performance.md).
 (b) In this one process, for a sample of the paper's trials: the physics steps per second of the
-    sweep's own trial code (`sweep.run_one`: model build, control loop, verdicts) against
+    sweep's own trial code (`rows.run_one`: model build, control loop, verdicts) against
     raw `mujoco.mj_step` replaying the same trial's own wheel commands open-loop on its own
     model (benchmarks/replay.py: same trajectory, same solver work), interleaved trial by
     trial so background load hits both alike. Target: >= 85 %.
@@ -26,9 +26,11 @@ import mujoco
 from replay import replay_steps_per_s
 
 from terrain_speed.control.baselines import ConstantSpeed
-from terrain_speed.data.sweep import SweepSettings, load_grid, run_one, run_sweep
+from terrain_speed.data.grids import load_grid
+from terrain_speed.data.rows import run_one
+from terrain_speed.data.sweep import SweepSettings, run_sweep
 from terrain_speed.sim.loop import LoopParams, Simulation
-from terrain_speed.trials.setups import FlatTrial, RampTrial
+from terrain_speed.trials import FlatTrial, RampTrial
 
 TARGET_WALL_S = 180.0
 TARGET_RATIO = 0.85

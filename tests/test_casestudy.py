@@ -4,12 +4,13 @@ test_planner.py, so they test the planner, not a particular training run)."""
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
-from test_planner import AnalyticModels
+from fakes import AnalyticModels
 
 from terrain_speed.learning.speed_models import LearnedSpeedModels
 from terrain_speed.planning import AdaptivePlanner, params_with
@@ -179,3 +180,111 @@ def test_cells_are_written_as_valid_course_files(tmp_path):
             written = load_course(tmp_path / f"case_{variant.name}_mu{mu:g}.yaml")
             expected = casestudy.with_variant(base, variant, mu)
             assert written.spec == expected.spec
+
+
+def _cache_args(base, cache_dir):  # type: ignore[no-untyped-def]
+    # One cheap real cell: top speed on grippy ground ends early at the first sharp turn.
+    return dict(
+        mus=(1.0,),
+        variants=("walls",),
+        planners=("constant_2.0",),
+        course=base,
+        cache_dir=cache_dir,
+    )
+
+
+def test_a_cached_cell_is_read_back_as_it_ran_and_a_tampered_one_runs_again(
+    base, tmp_path, monkeypatch
+):
+    (first,) = casestudy.run_case_study(None, **_cache_args(base, tmp_path))
+    (stored,) = tmp_path.glob("*.json")
+    assert (tmp_path / f"{stored.name}.sha256").exists()
+    ran = []
+    real_run_cell = casestudy.run_cell
+
+    def counting(*args, **kwargs):  # type: ignore[no-untyped-def]
+        ran.append(args)
+        return real_run_cell(*args, **kwargs)
+
+    monkeypatch.setattr(casestudy, "run_cell", counting)
+    (again,) = casestudy.run_case_study(None, **_cache_args(base, tmp_path))
+    assert ran == [] and again.row == first.row
+    assert again.result is not None and first.result is not None
+    assert again.result.metrics() == first.result.metrics()
+    assert (again.result.path_taken, again.result.replans) == (
+        first.result.path_taken,
+        first.result.replans,
+    )
+    assert again.result.traces.keys() == first.result.traces.keys()
+    for key, column in first.result.traces.items():
+        np.testing.assert_array_equal(again.result.traces[key], column)
+    stored.write_bytes(stored.read_bytes().replace(b'"replans": 0', b'"replans": 7', 1))
+    (third,) = casestudy.run_case_study(None, **_cache_args(base, tmp_path))
+    assert len(ran) == 1  # the sidecar no longer matches: run again, never trusted
+    assert third.result is not None and third.result.replans == first.result.replans
+
+
+class _Payload:
+    """Unpickling this runs code: it creates the file `marker`."""
+
+    def __init__(self, marker: Path):
+        self.marker = marker
+
+    def __reduce__(self):  # type: ignore[no-untyped-def]
+        return (Path.touch, (self.marker,))
+
+
+def test_the_cell_cache_never_unpickles(base, tmp_path):
+    import pickle
+
+    from terrain_speed.artifacts import sha256_bytes
+
+    casestudy.run_case_study(None, **_cache_args(base, tmp_path))
+    (stored,) = tmp_path.glob("*.json")
+    marker = tmp_path / "ran"
+    data = pickle.dumps(_Payload(marker))
+    stored.write_bytes(data)
+    (tmp_path / f"{stored.name}.sha256").write_text(sha256_bytes(data))  # a matching sidecar
+    (cell,) = casestudy.run_case_study(None, **_cache_args(base, tmp_path))
+    assert not marker.exists() and cell.result is not None
+    assert json.loads(stored.read_bytes())["row"] == cell.row  # recomputed and stored again
+
+
+def test_cell_json_keeps_what_the_report_draws():
+    from terrain_speed.sim.loop import RunResult
+
+    traces = {"time_s": np.array([0.0, 0.02]), "path": np.array([0.0, 1.0])}
+    decisions = {
+        "time_s": np.array([0.0, 0.02]),
+        "theta_rad": np.array([0.1, 1 / 3]),
+        "events": ["switch"],
+    }
+    result = RunResult(
+        True,
+        0.25,
+        False,
+        False,
+        False,
+        False,
+        False,
+        False,
+        1.5,
+        75,
+        0.002,
+        0.1,
+        1.0,
+        "main",
+        1,
+        "",
+        traces=traces,
+        info={"decisions": decisions},
+    )
+    cell = casestudy.cell_from_json(casestudy.cell_json(casestudy.Cell({"mu": 1.0}, result)))
+    assert cell.row == {"mu": 1.0} and cell.result is not None
+    assert cell.result.metrics() == result.metrics() and cell.result.success
+    np.testing.assert_array_equal(cell.result.traces["path"], traces["path"])
+    back = cell.result.info["decisions"]
+    assert set(back) == {"time_s", "theta_rad"}
+    np.testing.assert_array_equal(back["theta_rad"], decisions["theta_rad"])  # bit for bit
+    none = casestudy.cell_from_json(casestudy.cell_json(casestudy.Cell({"mu": 0.5}, None)))
+    assert none.result is None and none.row == {"mu": 0.5}

@@ -9,6 +9,7 @@ from shapely.geometry import Polygon
 
 from terrain_speed.sim.scene import build_model
 from terrain_speed.studies import course_gen
+from terrain_speed.studies.course_elements import Reject, check_heights, path_elements
 from terrain_speed.studies.course_gen import (
     course_yaml,
     generate_courses,
@@ -208,11 +209,11 @@ def test_height_check_rejects_a_ramp_inside_another_legs_corridor():
     # A 170-degree hairpin: the ramp on the way back lies in the first leg's corridor.
     pts = np.array([[0.0, 0.0], [12.0, 0.0], [0.2, 2.0]])
     ramps = [{"at_m": 18.0, "length_m": 1.0, "angle_rad": 0.4}]
-    elements = course_gen._elements(0, pts, ramps, 1.0, 0.0)
-    with pytest.raises(course_gen._Reject):
-        course_gen._check_heights(elements)
+    elements = path_elements(0, pts, ramps, 1.0, 0.0)
+    with pytest.raises(Reject):
+        check_heights(elements)
     far = np.array([[0.0, 0.0], [12.0, 0.0], [12.0, 12.0]])
-    course_gen._check_heights(course_gen._elements(0, far, [{**ramps[0], "at_m": 16.0}], 1.0, 0.0))
+    check_heights(path_elements(0, far, [{**ramps[0], "at_m": 16.0}], 1.0, 0.0))
 
 
 def test_zones_are_simple_polygons_and_yaml_is_plain(sample):

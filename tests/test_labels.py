@@ -8,6 +8,7 @@ import math
 import pyarrow as pa
 import pytest
 
+from terrain_speed.data.grids import load_grid
 from terrain_speed.data.labels import (
     DELTAS_M,
     PAPER_TABLE_I,
@@ -20,14 +21,8 @@ from terrain_speed.data.labels import (
     safe_band,
     write_labels,
 )
-from terrain_speed.data.sweep import (
-    StoreError,
-    SweepSettings,
-    load_grid,
-    read_table,
-    run_sweep,
-    write_table,
-)
+from terrain_speed.data.store import StoreError, read_table, write_table
+from terrain_speed.data.sweep import SweepSettings, run_sweep
 
 
 def _flat_row(turn, mu, speed, dev, reached=True, **flags):

@@ -8,79 +8,34 @@ import math
 
 import numpy as np
 import pytest
-from planner_helpers import course_of, reset_planner
+from fakes import G_MPS2, STRAIGHT, SimpleModels, course_of, observation, reset_planner
 
-from terrain_speed.control.speed_interface import SpeedPrediction
+from terrain_speed.control.controller import Observation
 from terrain_speed.learning.speed_models import LearnedSpeedModels
 from terrain_speed.planning import AdaptivePlanner, PlannerParams
 from terrain_speed.planning.ramps import climb_energy_speed_mps
 from terrain_speed.planning.trace import BOUND_FALLBACK, BOUND_STALE
 from terrain_speed.sim.loop import Simulation
-from terrain_speed.studies.faults import FaultyObservation, apply_faults, parse_faults
+from terrain_speed.studies.faults import apply_faults, parse_faults
 from terrain_speed.world.geometry import ResampledPath
 
-G_MPS2 = 9.81
 
-
-class SimpleModels:
-    """A `SpeedModels` stand-in: flat v = sqrt(mu g R / 4) on the arc a corner of theta allows
-    within delta (R = delta cos(theta/2) / (1 - cos(theta/2))), in [0.2, 2] m/s; every ramp
-    traversable with a climb band [uphill_min, 2] and descents at most 2 m/s; Table I
-    look-ahead; friction-limited braking."""
-
-    def __init__(self, uphill_min_mps: float = 0.2):
-        self.uphill_min_mps = uphill_min_mps
-
-    def lookahead_m(self, mu: float) -> float:
-        return 2.5 if mu >= 0.2 else 5.0 if mu >= 0.04 else 10.0 if mu >= 0.009 else 15.0
-
-    def flat_max_speed(self, mu: float, turn_rad: float, delta_m: float) -> SpeedPrediction:
-        c = math.cos(min(abs(turn_rad), 3.0) / 2.0)
-        if c >= 1.0 - 1e-9:
-            return SpeedPrediction(2.0, 2.0, 0.0)
-        v = min(2.0, max(0.2, math.sqrt(0.25 * mu * G_MPS2 * delta_m * c / (1.0 - c))))
-        return SpeedPrediction(v, v, 0.0)
-
-    def flat_feasible(self, mu: float, turn_rad: float, delta_m: float) -> float:
-        return 1.0
-
-    def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
-        return 1.0
-
-    def downhill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
-        return SpeedPrediction(2.0, 2.0, 0.0)
-
-    def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
-        return SpeedPrediction(self.uphill_min_mps, self.uphill_min_mps, 0.0)
-
-    def uphill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
-        return SpeedPrediction(2.0, 2.0, 0.0)
-
-    def braking_decel_mps2(self, mu: float) -> float:
-        return G_MPS2 * min(mu, 0.85)
-
-
-_course, _reset = course_of, reset_planner
-
-
-def _obs(path: ResampledPath, x: float, t: float, age_s: float) -> FaultyObservation:
-    return FaultyObservation(t, x, 0.0, 0.0, 0.0, 1.0, path.nearest_index(x, 0.0), 0.0, age_s)
-
-
-STRAIGHT = [{"name": "s", "waypoints": [[0, 0], [30, 0]]}]
+def _fresh_or_stale(path: ResampledPath, x: float, t: float, age_s: float) -> Observation:
+    """Returns the vehicle at (x, 0) heading along x at 1 m/s, its pose `age_s` old."""
+    return observation(x, 0.0, 0.0, path, t=t, v=1.0, pose_age_s=age_s)
 
 
 # --- stale odometry ------------------------------------------------------------------------
 def test_a_stale_pose_caps_the_speed_then_stops_and_the_trace_says_why():
     planner = AdaptivePlanner(SimpleModels())
-    (path,) = _reset(planner, _course(STRAIGHT))
+    (path,) = reset_planner(planner, course_of(STRAIGHT))
     p = planner.params
     for k in range(p.alignment.ticks + 2):  # fresh and aligned: up to top speed
-        v, _ = planner(_obs(path, 1.0, 0.02 * k, 0.0))
+        v, _ = planner(_fresh_or_stale(path, 1.0, 0.02 * k, 0.0))
     assert v == pytest.approx(2.0)
     half = 0.5 * p.stale_pose.stop_age_s
-    v_half, _ = planner(_obs(path, 1.0, 1.0, half))
-    v_old, w_old = planner(_obs(path, 1.0, 1.02, p.stale_pose.stop_age_s + 0.1))
+    v_half, _ = planner(_fresh_or_stale(path, 1.0, 1.0, half))
+    v_old, w_old = planner(_fresh_or_stale(path, 1.0, 1.02, p.stale_pose.stop_age_s + 0.1))
     assert v_half == pytest.approx(0.5 * p.top_speed_mps)
     assert v_old == 0.0 and math.isfinite(w_old) and planner.halted is None
     trace = planner.decision_trace()
@@ -88,22 +43,22 @@ def test_a_stale_pose_caps_the_speed_then_stops_and_the_trace_says_why():
     assert "s old" in trace["why"][-2] and "stop until fresh" in trace["why"][-1]
     # A fresh pose again: no stale bound, and the speed comes back (after eq. 4's hold).
     for k in range(p.alignment.ticks + 2):
-        v, _ = planner(_obs(path, 1.0, 1.04 + 0.02 * k, 0.0))
+        v, _ = planner(_fresh_or_stale(path, 1.0, 1.04 + 0.02 * k, 0.0))
     assert v == pytest.approx(2.0) and planner.decision_trace()["bound"][-1] != BOUND_STALE
 
 
 @pytest.mark.parametrize("age", [math.nan, math.inf, -0.1])
 def test_an_unusable_pose_age_commands_the_fallback(age: float) -> None:
     planner = AdaptivePlanner(SimpleModels())
-    (path,) = _reset(planner, _course(STRAIGHT))
-    v, w = planner(_obs(path, 1.0, 0.0, age))
+    (path,) = reset_planner(planner, course_of(STRAIGHT))
+    v, w = planner(_fresh_or_stale(path, 1.0, 0.0, age))
     assert v == 0.0 and math.isfinite(w)
     trace = planner.decision_trace()
     assert trace["bound"] == [BOUND_FALLBACK] and "pose age" in trace["why"][0]
 
 
 def test_odometry_dropout_in_mujoco_slows_the_run_but_it_still_arrives():
-    course = _course([{"name": "s", "waypoints": [[0, 0], [12, 0]]}], delta=1.0)
+    course = course_of([{"name": "s", "waypoints": [[0, 0], [12, 0]]}], delta=1.0)
     clean = Simulation(course).run(AdaptivePlanner(SimpleModels()))
     sim = Simulation(course)
     planner = AdaptivePlanner(SimpleModels())
@@ -124,10 +79,10 @@ def test_climb_energy_speed_is_zero_where_friction_holds_and_grows_with_length()
 
 def test_a_climb_minimum_below_the_energy_floor_is_raised_to_it():
     climb = {"at_m": 10.0, "length_m": 2.0, "angle_rad": 0.5}
-    course = _course([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb]}], mu=0.5)
+    course = course_of([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb]}], mu=0.5)
     planner = AdaptivePlanner(SimpleModels(uphill_min_mps=0.2))
-    (path,) = _reset(planner, course)
-    planner(_obs(path, 0.0, 0.0, 0.0))
+    (path,) = reset_planner(planner, course)
+    planner(_fresh_or_stale(path, 0.0, 0.0, 0.0))
     judged = planner.decision_trace()["ramp_judgements"]["p/0"]
     floor = climb_energy_speed_mps(0.5, 0.5, 2.0, planner.params.ramps.climb_energy_factor)
     assert 0.2 < floor < 2.0
@@ -145,12 +100,12 @@ def test_a_climb_whose_minimum_a_turn_right_after_it_forbids_is_not_traversable(
     climb = {"at_m": 4.0, "length_m": 2.0, "angle_rad": 0.3}
     end = 4.0 + 2.0 * math.cos(0.3) + turn_after_m
     corner = [end + 10 * math.cos(math.radians(120)), 10 * math.sin(math.radians(120))]
-    course = _course(
+    course = course_of(
         [{"name": "p", "waypoints": [[0, 0], [end, 0], corner], "ramps": [climb]}], 0.3
     )
     planner = AdaptivePlanner(SimpleModels(uphill_min_mps=1.5))
-    (path,) = _reset(planner, course)
-    planner(_obs(path, 0.0, 0.0, 0.0))
+    (path,) = reset_planner(planner, course)
+    planner(_fresh_or_stale(path, 0.0, 0.0, 0.0))
     judged = planner.decision_trace()["ramp_judgements"]["p/0"]
     assert judged["traversable"] is traversable
     if not traversable:
@@ -160,7 +115,7 @@ def test_a_climb_whose_minimum_a_turn_right_after_it_forbids_is_not_traversable(
 
 # --- determinism ---------------------------------------------------------------------------
 def test_the_same_adaptive_run_twice_gives_identical_results():
-    course = _course(
+    course = course_of(
         [
             {
                 "name": "p",
@@ -191,12 +146,12 @@ def test_held_at_rest_inside_a_corner_the_vehicle_creeps_after_a_while():
     # Inside a corner no heading fits the path up to the pursuit goal, so eq. (4) never
     # passes at rest; without the creep the vehicle waited there for good (a stale-pose stop
     # in the case study's first corner stalled 7 of 10 cells under odom-dropout=0.3).
-    course = _course([{"name": "c", "waypoints": [[0, 0], [10, 0], [10, 10]]}])
+    course = course_of([{"name": "c", "waypoints": [[0, 0], [10, 0], [10, 10]]}])
     planner = AdaptivePlanner(SimpleModels())
-    (path,) = _reset(planner, course)
+    (path,) = reset_planner(planner, course)
     p = planner.params
     ticks = round(p.alignment.hold_max_s / p.control_dt_s)
-    obs = [_obs(path, 9.6, p.control_dt_s * k, 0.0) for k in range(ticks + 1)]
+    obs = [_fresh_or_stale(path, 9.6, p.control_dt_s * k, 0.0) for k in range(ticks + 1)]
     vs = [planner(o)[0] for o in obs]
     first = next(k for k, v in enumerate(vs) if v > 0.0)
     assert first == ticks - 1  # held for alignment_hold_max_s, then moving

@@ -12,7 +12,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from terrain_speed.artifacts import sha256_file
+from terrain_speed.learning import model_files
 from terrain_speed.learning import speed_models as sm
+from terrain_speed.learning.domain import grid_bracket, grid_corners
+from terrain_speed.learning.network import adjust_samples
 from terrain_speed.learning.speed_models import (
     LearnedSpeedModels,
     ModelFileError,
@@ -41,17 +45,21 @@ def test_runtime_never_imports_jax() -> None:
         "m.flat_max_speed(0.5, math.radians(90), 1.0); m.uphill_min_speed(1.0, 0.5, 1.0)\n"
         "assert 'jax' not in sys.modules, 'jax was imported'\n"
         "assert 'terrain_speed.learning.train' not in sys.modules\n"
+        # The CLI names bad labels and model files without starting the trainer either.
+        "import terrain_speed.cli, terrain_speed.learning.training_data\n"
+        "assert 'jax' not in sys.modules, 'the CLI imported jax'\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
 
 
 def test_shipped_models_match_the_vehicle_and_seed_grids() -> None:
     """Fails when the code would now produce other sweeps than the shipped models learnt from."""
-    from terrain_speed.data.sweep import load_grid, provenance_hash
+    from terrain_speed.data.grids import load_grid
+    from terrain_speed.data.provenance import provenance_hash
     from terrain_speed.vehicle.jackal import VehicleParams
 
     vehicle = VehicleParams().hash()
-    for name in sm.NETWORK_NAMES:
+    for name in model_files.NETWORK_NAMES:
         meta = json.loads((SHIPPED / f"{name}.json").read_text())
         assert meta["vehicle_hash"] == vehicle, f"{name}: trained for another vehicle; retrain"
         prov = meta["labels_provenance"]
@@ -63,10 +71,10 @@ def test_shipped_models_match_the_vehicle_and_seed_grids() -> None:
             expected = provenance_hash(kind, load_grid(kind, preset="seed"))
             assert prov[file]["source_provenance_hash"] == expected, f"{name}: {file} is stale"
             assert prov[file]["vehicle_hash"] == vehicle
-        assert meta["labels_sha256"]["lookahead.json"] == sm.sha256_file(SHIPPED / "lookahead.json")
+        assert meta["labels_sha256"]["lookahead.json"] == sha256_file(SHIPPED / "lookahead.json")
 
 
-@pytest.mark.parametrize("name", sm.NETWORK_NAMES)
+@pytest.mark.parametrize("name", model_files.NETWORK_NAMES)
 def test_fast_query_equals_batched_formula(models: LearnedSpeedModels, name: str) -> None:
     """The preallocated single-query path computes what the plain batched network computes."""
     fresh = LearnedSpeedModels.load()  # its generators are at their start
@@ -79,7 +87,7 @@ def test_fast_query_equals_batched_formula(models: LearnedSpeedModels, name: str
         "uphill_max": (1.0, 0.6, 1.0),
         "flat_feasible": (0.5, math.radians(90), 0.45),  # on its boundary: p far from 0 and 1
     }[name]
-    rng = np.random.default_rng([fresh.settings.seed, sm.NETWORK_NAMES.index(name)])
+    rng = np.random.default_rng([fresh.settings.seed, model_files.NETWORK_NAMES.index(name)])
     samples = net.samples(np.array([raw]), fresh.settings.samples, rng)
     if name == "traversability":
         assert fresh.ramp_traversable(*raw) == pytest.approx(samples.mean(), abs=1e-12)
@@ -89,7 +97,7 @@ def test_fast_query_equals_batched_formula(models: LearnedSpeedModels, name: str
         assert fresh.flat_feasible(*raw) == pytest.approx(samples.mean(), abs=1e-12)
         return
     side = 1.0 if name == "uphill" else -1.0
-    adjusted, mean, std = sm.adjust_samples(net, samples, fresh.settings.std_multiple, side)
+    adjusted, mean, std = adjust_samples(net, samples, fresh.settings.std_multiple, side)
     call = {
         "flat": fresh.flat_max_speed,
         "downhill": fresh.downhill_max_speed,
@@ -289,7 +297,7 @@ def _resign(model_dir: Path, name: str, **changes: object) -> None:
     """Rewrites a model's metadata with a valid checksum (a consistent but mismatched file)."""
     path = model_dir / f"{name}.json"
     meta = {**json.loads(path.read_text()), **changes}
-    meta["metadata_sha256"] = sm._metadata_digest(meta)
+    meta["metadata_sha256"] = model_files._metadata_digest(meta)
     path.write_text(json.dumps(meta))
 
 
@@ -397,8 +405,6 @@ def test_braking_deceleration_follows_the_measured_stopping_distances(
 
 
 def test_grid_bracket():
-    from terrain_speed.learning.speed_models import grid_bracket
-
     grid = (0.05, 0.09, 0.2, 0.5, 1.0)
     assert grid_bracket(grid, 0.09) == (0.09,)
     assert grid_bracket(grid, 0.1625) == (0.09, 0.2)
@@ -443,14 +449,12 @@ def test_corner_guard_asks_the_easier_corner_along_length_and_angle(
 ) -> None:
     """Along mu both neighbours; along length and angle only the shorter, shallower one."""
     trav, down = models.networks["traversability"], models.networks["downhill"]
-    got = set(LearnedSpeedModels._corners(trav, (1.2, -0.45, 0.3)))
+    got = set(grid_corners(trav, (1.2, -0.45, 0.3)))
     assert got == {(1.0, -0.4, 0.2), (1.0, -0.4, 0.5)}
-    got = set(LearnedSpeedModels._corners(down, (0.3, 0.45, 1.2)))
+    got = set(grid_corners(down, (0.3, 0.45, 1.2)))
     assert got == {(0.2, 0.4, 1.0), (0.5, 0.4, 1.0)}
-    assert LearnedSpeedModels._corners(down, (0.2, 0.8, 1.0)) == []  # on the grid: nothing
+    assert grid_corners(down, (0.2, 0.8, 1.0)) == []  # on the grid: nothing
 
 
 def grid_bracket_of(net, key: str, x: float) -> tuple[float, ...]:  # type: ignore[no-untyped-def]
-    from terrain_speed.learning.speed_models import grid_bracket
-
     return grid_bracket(net.grid[key], x)

@@ -13,26 +13,21 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
-from terrain_speed.data.sweep import (
-    INPUT_COLUMNS,
+from terrain_speed.data.grids import (
     KINDS,
     MODEL_KINDS,
+    PRESETS,
     GridError,
-    StoreError,
-    SweepSettings,
     grid_dict,
     load_grid,
-    load_sweep,
     parse_grid,
     preset_path,
-    provenance_hash,
-    read_table,
-    run_one,
-    run_sweep,
-    trial_key,
-    trial_seed,
-    write_table,
 )
+from terrain_speed.data.provenance import provenance_hash, trial_key, trial_seed
+from terrain_speed.data.rows import run_one
+from terrain_speed.data.store import StoreError, load_sweep, read_table, write_table
+from terrain_speed.data.sweep import SweepSettings, run_sweep
+from terrain_speed.trials.registry import KINDS as TRIAL_KINDS
 
 ROOT = Path(__file__).resolve().parents[1]
 CLI = Path(sys.executable).parent / "terrain-speed"
@@ -102,6 +97,38 @@ def test_provenance_hash_is_stable_and_follows_the_grid():
     assert trial_seed("flat", t0) != trial_seed("flat", t1)
 
 
+# The shipped models' labels name these sweeps (src/terrain_speed/models/*.json,
+# "source_provenance_hash"): a change here means the models no longer match the code.
+SEED_PROVENANCE = {
+    "flat": "7976a387b8551eeb",
+    "ramp": "a42e7addd474067b",
+    "stopping": "6d1dc7cda95762d0",
+    "patch": "09db848dfdd63d45",
+    "arc": "3a75a38701dbdc13",
+}
+
+
+def test_seed_provenance_hashes_are_pinned():
+    got = {kind: provenance_hash(kind, load_grid(kind, preset="seed")) for kind in KINDS}
+    assert got == SEED_PROVENANCE
+    shipped = set()
+    for models_json in sorted((ROOT / "src" / "terrain_speed" / "models").glob("*.json")):
+        shipped |= set(re.findall(r'"source_provenance_hash": "(\w+)"', models_json.read_text()))
+    assert shipped == {SEED_PROVENANCE[k] for k in MODEL_KINDS}
+
+
+def test_every_kind_is_registered_once_with_its_own_grid_and_columns():
+    assert KINDS == tuple(TRIAL_KINDS) == ("flat", "ramp", "stopping", "patch", "arc")
+    assert MODEL_KINDS == ("flat", "ramp", "stopping") and PRESETS == ("seed", "paper", "quick")
+    for name, kind in TRIAL_KINDS.items():
+        assert kind.name == name
+        grid = load_grid(name, preset="quick")
+        assert isinstance(grid, kind.grid)
+        assert all(set(kind.input_columns) <= set(t) for t in grid.trials())
+        # A trial that raised is a failure, counted under "error".
+        assert kind.failed()[kind.outcome_column] is False and "error" in kind.failure_causes
+
+
 def test_bad_grid_lists_every_problem(tmp_path):
     with pytest.raises(GridError) as err:
         parse_grid(
@@ -150,7 +177,11 @@ def test_a_patch_sweep_runs_every_trial_of_its_grid(tmp_path):
     summary = run_sweep("patch", grid, tmp_path, SweepSettings(workers=1, progress=False))
     assert summary.ran == len(grid.trials()) == 6
     table, meta = load_sweep(tmp_path, "patch")
-    assert set(table.schema.names) >= {*INPUT_COLUMNS["patch"], "seed", "max_deviation_m"}
+    assert set(table.schema.names) >= {
+        *TRIAL_KINDS["patch"].input_columns,
+        "seed",
+        "max_deviation_m",
+    }
     rows = {(r["patch_m"], r["speed_mps"]): r for r in table.to_pylist()}
     assert all(not r["error"] for r in rows.values())
     # The larger patch is the harder one at speed (1 m and 3 m half-size, 2 m/s).
@@ -171,7 +202,7 @@ def test_an_arc_sweep_runs_every_trial_of_its_grid(tmp_path):
     summary = run_sweep("arc", grid, tmp_path, SweepSettings(workers=1, progress=False))
     assert summary.ran == len(grid.trials()) == 6 and "arc" not in MODEL_KINDS
     table, _ = load_sweep(tmp_path, "arc")
-    assert set(table.schema.names) >= {*INPUT_COLUMNS["arc"], "seed", "max_deviation_m"}
+    assert set(table.schema.names) >= {*TRIAL_KINDS["arc"].input_columns, "seed", "max_deviation_m"}
     rows = {(r["radius_m"], r["speed_mps"]): r for r in table.to_pylist()}
     assert all(not r["error"] for r in rows.values())
     # The 4 m arc is followed closer than the sharp corner is cut, at every speed.
@@ -305,7 +336,12 @@ def test_sweep_survives_ctrl_c_and_kill_9_and_resumes_without_redoing(tmp_path):
     keys = [trial_key("flat", r) for r in table.to_pylist()]
     assert len(keys) == total == len(set(keys))
     assert not (out / ".partial").exists()
-    assert set(table.schema.names) >= {*INPUT_COLUMNS["flat"], "seed", "success", "error"}
+    assert set(table.schema.names) >= {
+        *TRIAL_KINDS["flat"].input_columns,
+        "seed",
+        "success",
+        "error",
+    }
 
 
 def test_cli_rejects_bad_sweep_requests_in_one_line_each(tmp_path):

@@ -10,17 +10,22 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from terrain_speed.artifacts import sha256_file
 from terrain_speed.cli import app
 from terrain_speed.data.labels import read_json
+from terrain_speed.learning import model_files as mf
 from terrain_speed.learning import speed_models as sm
 from terrain_speed.learning import train
+from terrain_speed.learning import training_data as td
+from terrain_speed.learning.network_specs import SPECS
+from terrain_speed.learning.synthetic_labels import write_synthetic_labels
 
 STEPS = 400  # enough to fit the synthetic labels' shape; keeps the module to seconds
 
 
 @pytest.fixture(scope="module")
 def labels_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return train.write_synthetic_labels(tmp_path_factory.mktemp("labels"), seed=0)
+    return write_synthetic_labels(tmp_path_factory.mktemp("labels"), seed=0)
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +47,7 @@ def cli_models(labels_dir: Path, tmp_path_factory: pytest.TempPathFactory) -> Pa
         ],
     )
     assert result.exit_code == 0, result.output
-    assert set(json.loads(result.stdout)["networks"]) == set(sm.NETWORK_NAMES)
+    assert set(json.loads(result.stdout)["networks"]) == set(mf.NETWORK_NAMES)
     return out
 
 
@@ -52,41 +57,39 @@ def test_same_labels_and_seed_give_identical_files(
     train.train_all(labels_dir, tmp_path / "again", train.TrainSettings(seed=3, steps=STEPS))
     files = sorted(p.name for p in cli_models.iterdir())
     assert files == sorted(p.name for p in (tmp_path / "again").iterdir())
-    assert len(files) == 2 * len(sm.NETWORK_NAMES) + 1
+    assert len(files) == 2 * len(mf.NETWORK_NAMES) + 1
     for f in files:
         assert (cli_models / f).read_bytes() == (tmp_path / "again" / f).read_bytes(), f
 
 
 def test_another_seed_gives_other_weights(labels_dir: Path, cli_models: Path) -> None:
     other = train.train_network(
-        "uphill", train.load_labels(labels_dir), train.TrainSettings(seed=4, steps=STEPS)
+        "uphill", td.load_labels(labels_dir), train.TrainSettings(seed=4, steps=STEPS)
     )
     with np.load(cli_models / "uphill.npz") as z:
         assert not np.array_equal(z["w1"], other.weights["w1"])
 
 
 def test_metadata_records_how_the_model_was_made(labels_dir: Path, cli_models: Path) -> None:
-    labels = train.load_labels(labels_dir)
-    for name in sm.NETWORK_NAMES:
+    labels = td.load_labels(labels_dir)
+    for name in mf.NETWORK_NAMES:
         meta = json.loads((cli_models / f"{name}.json").read_text())
-        assert meta["format_version"] == sm.FORMAT_VERSION
-        assert meta["inputs"] == list(sm.NETWORK_INPUTS[name]) and len(meta["units"]) == 3
-        assert meta["npz_sha256"] == sm.sha256_file(cli_models / f"{name}.npz")
-        assert meta["labels_sha256"] == {
-            f: sm.sha256_file(labels_dir / f) for f in train.LABEL_FILES
-        }
+        assert meta["format_version"] == mf.FORMAT_VERSION
+        assert meta["inputs"] == list(mf.NETWORK_INPUTS[name]) and len(meta["units"]) == 3
+        assert meta["npz_sha256"] == sha256_file(cli_models / f"{name}.npz")
+        assert meta["labels_sha256"] == {f: sha256_file(labels_dir / f) for f in td.LABEL_FILES}
         assert (
             meta["labels_provenance"]["flat_labels.parquet"]["source_provenance_hash"]
             == "synthetic-0"
         )
         assert meta["training"]["seed"] == 3 and meta["training"]["steps"] == STEPS
-        assert meta["architecture"]["hidden"] == train.SPECS[name].hidden
+        assert meta["architecture"]["hidden"] == SPECS[name].hidden
         assert meta["input_noise_std"] == train.TrainSettings().noise_std(name)
         assert meta["metrics"]["rows"] == meta["training"]["rows"] > 0
-        x_raw, _ = train.network_data(name, labels)
+        x_raw, _ = td.network_data(name, labels)
         assert meta["domain"]["mu"] == [
-            x_raw[:, sm.NETWORK_INPUTS[name].index("mu")].min(),
-            x_raw[:, sm.NETWORK_INPUTS[name].index("mu")].max(),
+            x_raw[:, mf.NETWORK_INPUTS[name].index("mu")].min(),
+            x_raw[:, mf.NETWORK_INPUTS[name].index("mu")].max(),
         ]
     assert (cli_models / "lookahead.json").read_bytes() == (
         labels_dir / "lookahead.json"
@@ -97,18 +100,18 @@ def test_metadata_records_how_the_model_was_made(labels_dir: Path, cli_models: P
 
 
 def test_saved_network_predicts_what_was_trained(labels_dir: Path, cli_models: Path) -> None:
-    labels = train.load_labels(labels_dir)
+    labels = td.load_labels(labels_dir)
     trained = train.train_network("flat", labels, train.TrainSettings(seed=3, steps=STEPS))
     loaded = sm.LearnedSpeedModels.load(cli_models).networks["flat"]
-    x_raw, _ = train.network_data("flat", labels)
+    x_raw, _ = td.network_data("flat", labels)
     np.testing.assert_allclose(loaded.point(x_raw), trained.network.point(x_raw), atol=1e-12)
     assert np.all((loaded.point(x_raw) >= 0.2) & (loaded.point(x_raw) <= 2.0))
 
 
 def test_flat_feasible_learns_where_no_speed_is_safe(labels_dir: Path, cli_models: Path) -> None:
     """The synthetic labels have no safe speed for turns of 60 deg or more at delta 0.3 m."""
-    labels = train.load_labels(labels_dir)
-    x_raw, y = train.network_data("flat_feasible", labels)
+    labels = td.load_labels(labels_dir)
+    x_raw, y = td.network_data("flat_feasible", labels)
     assert set(np.unique(y)) == {0.0, 1.0} and int(np.sum(y == 0.0)) == 40
     models = sm.LearnedSpeedModels.load(cli_models)
     assert models.flat_feasible(0.5, math.radians(90), 0.3) < 0.5
@@ -119,11 +122,11 @@ def test_flat_feasible_learns_where_no_speed_is_safe(labels_dir: Path, cli_model
     assert meta["metrics"]["false_positives"] + meta["metrics"]["false_negatives"] <= 2
 
 
-def _unsafe_share(name: str, labels: train.Labels, weight: float) -> float:
+def _unsafe_share(name: str, labels: td.Labels, weight: float) -> float:
     t = train.train_network(
         name, labels, train.TrainSettings(steps=STEPS, unsafe_error_weight=weight)
     )
-    x_raw, y = train.network_data(name, labels)
+    x_raw, y = td.network_data(name, labels)
     pred = t.network.point(x_raw)
     return float(np.mean(pred > y + 1e-6) if name == "flat" else np.mean(pred < y - 1e-6))
 
@@ -132,19 +135,19 @@ def _unsafe_share(name: str, labels: train.Labels, weight: float) -> float:
 def test_asymmetric_loss_moves_predictions_to_the_safe_side(labels_dir: Path, name: str) -> None:
     """Weighting unsafe errors 30x cuts the share of unsafe point predictions (over for flat,
     under for uphill) against the symmetric MSE."""
-    labels = train.load_labels(labels_dir)
+    labels = td.load_labels(labels_dir)
     symmetric, asymmetric = _unsafe_share(name, labels, 1.0), _unsafe_share(name, labels, 30.0)
     assert asymmetric < symmetric
 
 
 def test_missing_or_corrupt_labels_fail_clearly(labels_dir: Path, tmp_path: Path) -> None:
-    for f in train.LABEL_FILES:
+    for f in td.LABEL_FILES:
         (tmp_path / f).write_bytes((labels_dir / f).read_bytes())
     (tmp_path / "ramp_labels.parquet").unlink()
     data = bytearray((tmp_path / "flat_labels.parquet").read_bytes())
     (tmp_path / "flat_labels.parquet").write_bytes(bytes(data[: len(data) // 2]))
-    with pytest.raises(train.TrainingError) as err:
-        train.load_labels(tmp_path)
+    with pytest.raises(td.TrainingError) as err:
+        td.load_labels(tmp_path)
     text = str(err.value)
     assert "ramp_labels.parquet: (file): no such file" in text
     assert "flat_labels.parquet" in text

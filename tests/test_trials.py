@@ -8,7 +8,7 @@ import numpy as np
 
 from terrain_speed.control.baselines import ConstantSpeed
 from terrain_speed.sim.loop import LoopParams, Simulation
-from terrain_speed.trials.setups import ArcTrial, FlatTrial, PatchTrial, RampTrial, run_trial
+from terrain_speed.trials import ArcTrial, FlatTrial, PatchTrial, RampTrial, run_trial
 
 
 def test_flat_trial_course_is_leg_turn_leg():

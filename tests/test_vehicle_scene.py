@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -35,17 +36,35 @@ def test_differential_drive_kinematics_section_3a():
     )
 
 
+# The simulated Jackal weighs what the jackal_description URDF gives: chassis_link 16.523 kg
+# and four wheel_links of 0.477 kg, 18.431 kg; Clearpath's spec sheet states 17 kg.
+URDF_MASS_KG = 18.431
+SPEC_SHEET_MASS_KG = 17.0
+
+
 def test_vehicle_mass_matches_the_jackal():
     model = build_model(load_course(EXAMPLE))
-    p = VehicleParams()
-    chassis = model.body("chassis").id
-    subtree = model.body_subtreemass[chassis]
-    assert subtree == pytest.approx(p.chassis_mass_kg + 4 * p.wheel_mass_kg)
+    vehicle_kg = model.body_subtreemass[model.body("chassis").id]  # the chassis and wheels
+    assert vehicle_kg == pytest.approx(URDF_MASS_KG, abs=1e-9)  # the tyres' contact geoms add none
+    assert abs(vehicle_kg - SPEC_SHEET_MASS_KG) <= 0.1 * SPEC_SHEET_MASS_KG
 
 
-def test_params_hash_is_stable_and_sensitive():
-    assert VehicleParams().hash() == VehicleParams().hash()
-    assert VehicleParams().hash() != VehicleParams(wheel_torque_limit_nm=1.0).hash()
+def _changed(value: object) -> object:
+    if isinstance(value, tuple):
+        return (value[0] + 0.001, *value[1:])
+    if isinstance(value, str):
+        return value + "_other"
+    return value + 0.001  # type: ignore[operator]
+
+
+def test_params_hash_is_the_recorded_one_and_changes_with_every_field():
+    # The hash the shipped models were trained for (their metadata's vehicle_hash): the same
+    # in every process, and a different vehicle for any change of a parameter.
+    base = VehicleParams()
+    assert base.hash() == "a9f40b91d3076b07"
+    for f in dataclasses.fields(VehicleParams):
+        other = dataclasses.replace(base, **{f.name: _changed(getattr(base, f.name))})
+        assert other.hash() != base.hash(), f.name
 
 
 def test_mjcf_export_loads_in_plain_mujoco(tmp_path):

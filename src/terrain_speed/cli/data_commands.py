@@ -12,15 +12,9 @@ from rich.console import Console
 from rich.table import Table
 
 from terrain_speed.cli._app import InputError, app, fail, user_errors
-from terrain_speed.data.sweep import (
-    KINDS,
-    GridError,
-    StoreError,
-    SweepSettings,
-    SweepSummary,
-    load_grid,
-    run_sweep,
-)
+from terrain_speed.data.grids import KINDS, GridError, load_grid
+from terrain_speed.data.store import StoreError
+from terrain_speed.data.sweep import SweepSettings, SweepSummary, run_sweep
 
 EXIT_INTERRUPTED = 130  # the shell's code for a command ended by Ctrl-C
 

@@ -16,15 +16,14 @@ from rich.console import Console
 from rich.table import Table
 
 from terrain_speed.cli._app import InputError, app, print_json, user_errors
-from terrain_speed.learning.speed_models import ModelFileError
+from terrain_speed.data.store import StoreError
+from terrain_speed.learning.model_files import ModelFileError
+from terrain_speed.learning.training_data import TrainingError
 
 
 @contextmanager
 def _model_errors() -> Iterator[None]:
     """Turns model-file, label and store errors into the CLI's error contract."""
-    from terrain_speed.data.sweep import StoreError
-    from terrain_speed.learning.train import TrainingError
-
     with user_errors():
         try:
             yield

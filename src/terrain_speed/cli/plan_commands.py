@@ -2,45 +2,33 @@
 
 from __future__ import annotations
 
-import contextlib
 import math
 import time
-from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import typer
 
 from terrain_speed.cli._app import InputError, app, print_json, user_errors
 from terrain_speed.control.speed_interface import SpeedModels
 from terrain_speed.vehicle.jackal import VehicleParams
-from terrain_speed.world.course import MU_MAX, MU_MIN, Course, load_course
+from terrain_speed.world.course import Course, load_course
+from terrain_speed.world.course_schema import MU_MAX, MU_MIN
+
+if TYPE_CHECKING:
+    from terrain_speed.control.controller import Controller
+    from terrain_speed.planning import PlannerParams
+    from terrain_speed.sim.loop import RunResult
+    from terrain_speed.studies.faults import Fault
 
 _VEHICLE = VehicleParams()
 PLANNER_NAMES = ("adaptive", "constant", "curvature")
 
 
-@contextlib.contextmanager
-def _plan_errors() -> Iterator[None]:
-    """Turns model-file, store and fault-spec errors into the CLI's error contract."""
-    with user_errors():
-        try:
-            yield
-        except InputError:
-            raise
-        except Exception as err:
-            problems = getattr(err, "problems", None)
-            if type(err).__name__ in ("ModelFileError", "StoreError", "TrainingError", "GridError"):
-                raise InputError(problems or [str(err)]) from None
-            raise
-
-
 def load_models(models_dir: Path | None) -> SpeedModels:
     """Returns the learned speed models of a directory (default: the packaged set)."""
-    try:
-        from terrain_speed.learning.speed_models import LearnedSpeedModels
-    except ImportError as err:  # the learning layer is not installed in this build
-        raise InputError(f"--models: the speed models cannot be loaded ({err})") from None
+    from terrain_speed.learning.speed_models import LearnedSpeedModels
+
     return LearnedSpeedModels.load(models_dir)
 
 
@@ -66,70 +54,16 @@ def run(
     ),
 ) -> None:
     """Drive a course with a planner (paper section VI) and report the outcome."""
-    from terrain_speed.control.baselines import ConstantSpeed, CurvatureRegulated
-    from terrain_speed.control.controller import Controller
-    from terrain_speed.planning import AdaptivePlanner, PlannerParams, params_with
-    from terrain_speed.sim.loop import Simulation
+    from terrain_speed.studies.run_summary import run_summary
 
-    with _plan_errors():
-        problems: list[str] = []
-        if planner not in PLANNER_NAMES:
-            problems.append(f"--planner: {planner!r} is not one of {', '.join(PLANNER_NAMES)}")
-        if planner == "constant" and speed is None:
-            problems.append("--speed: required with --planner constant")
-        if speed is not None:
-            if planner != "constant":
-                problems.append("--speed: only with --planner constant")
-            _check(problems, "--speed", speed, 0.01, _VEHICLE.top_speed_mps)
-        if mu is not None:
-            _check(problems, "--mu", mu, MU_MIN, MU_MAX)
-        if delta is not None:
-            _check(problems, "--delta", delta, 0.01, 20.0)
-        if plot is not None and plot.suffix.lower() != ".png":
-            problems.append(f"--plot: {plot} must end in .png")
-        faults = _parse_faults(fault, problems)
-        params = PlannerParams()
-        if param and planner != "adaptive":
-            problems.append("--param: only with --planner adaptive")
-        elif param:
-            try:
-                params = params_with(param)
-            except ValueError as err:
-                problems.append(f"--param: {err}")
-        if problems:
-            raise InputError(problems)
+    with user_errors():
+        faults, params = _run_settings(planner, speed, mu, delta, plot, fault, param)
         course: Course = load_course(course_file)
         if mu is not None or delta is not None:
             course = course.with_overrides(friction=mu, deviation_m=delta)
-        controller: Controller
-        if planner == "adaptive":
-            controller = AdaptivePlanner(load_models(models), params)
-        elif planner == "constant":
-            assert speed is not None
-            controller = ConstantSpeed(speed)
-        else:
-            controller = CurvatureRegulated()
-        sim = Simulation(course)
-        if faults:
-            from terrain_speed.studies.faults import apply_faults
-
-            controller = apply_faults(sim, controller, faults, seed)
-        result = sim.run(controller)
-    out: dict[str, Any] = {
-        "course": course.name,
-        "planner": planner,
-        "speed_mps": speed,
-        "mu": course.spec.friction,
-        "delta_m": course.deviation_m,
-        "faults": [f.spec for f in faults],
-        **result.metrics(),
-        "path_taken": result.path_taken,
-        "replans": result.replans,
-        "mean_speed_mps": round(result.mean_speed_mps, 4),
-    }
-    decisions = result.info.get("decisions")
-    if decisions is not None:
-        out["events"] = decisions["events"]
+        controller = _controller(planner, speed, models, params)
+        result = _drive(course, controller, faults, seed)
+    out = run_summary(course, planner, speed, faults, result)
     if plot is not None:
         from terrain_speed.reporting.report import save_speed_maps
 
@@ -141,14 +75,79 @@ def run(
         print(f"{key:>20}: {value}")
 
 
-def _parse_faults(specs: list[str], problems: list[str]) -> list[Any]:
+def _run_settings(
+    planner: str,
+    speed: float | None,
+    mu: float | None,
+    delta: float | None,
+    plot: Path | None,
+    fault: list[str],
+    param: list[str],
+) -> tuple[list[Fault], PlannerParams]:
+    """Returns the faults and planner settings `run` was given, or raises InputError with
+    one line per bad flag."""
+    from terrain_speed.planning import PlannerParams, params_with
+
+    problems: list[str] = []
+    if planner not in PLANNER_NAMES:
+        problems.append(f"--planner: {planner!r} is not one of {', '.join(PLANNER_NAMES)}")
+    if planner == "constant" and speed is None:
+        problems.append("--speed: required with --planner constant")
+    if speed is not None:
+        if planner != "constant":
+            problems.append("--speed: only with --planner constant")
+        _check(problems, "--speed", speed, 0.01, _VEHICLE.top_speed_mps)
+    if mu is not None:
+        _check(problems, "--mu", mu, MU_MIN, MU_MAX)
+    if delta is not None:
+        _check(problems, "--delta", delta, 0.01, 20.0)
+    if plot is not None and plot.suffix.lower() != ".png":
+        problems.append(f"--plot: {plot} must end in .png")
+    faults = _parse_faults(fault, problems)
+    params = PlannerParams()
+    if param and planner != "adaptive":
+        problems.append("--param: only with --planner adaptive")
+    elif param:
+        try:
+            params = params_with(param)
+        except ValueError as err:
+            problems.append(f"--param: {err}")
+    if problems:
+        raise InputError(problems)
+    return faults, params
+
+
+def _controller(
+    planner: str, speed: float | None, models: Path | None, params: PlannerParams
+) -> Controller:
+    """Returns the controller `run` drives: a planner name with its settings."""
+    from terrain_speed.control.baselines import ConstantSpeed, CurvatureRegulated
+    from terrain_speed.planning import AdaptivePlanner
+
+    if planner == "adaptive":
+        return AdaptivePlanner(load_models(models), params)
+    if planner == "constant":
+        assert speed is not None
+        return ConstantSpeed(speed)
+    return CurvatureRegulated()
+
+
+def _drive(course: Course, controller: Controller, faults: list[Fault], seed: int) -> RunResult:
+    """Returns the run of `controller` on `course`, sensing through `faults` (noise `seed`)."""
+    from terrain_speed.sim.loop import Simulation
+    from terrain_speed.studies.faults import apply_faults
+
+    sim = Simulation(course)
+    if faults:
+        controller = apply_faults(sim, controller, faults, seed)
+    return sim.run(controller)
+
+
+def _parse_faults(specs: list[str], problems: list[str]) -> list[Fault]:
     if not specs:
         return []
-    try:
-        from terrain_speed.studies.faults import parse_faults
-    except ImportError as err:
-        problems.append(f"--fault: fault injection is not available in this build ({err})")
-        return []
+    from terrain_speed.studies.faults import parse_faults
+
     try:
         return list(parse_faults(specs))
     except ValueError as err:
@@ -167,7 +166,7 @@ def demo(
     from terrain_speed.reporting import report
     from terrain_speed.studies import case_study as casestudy
 
-    with _plan_errors():
+    with user_errors():
         t0 = time.perf_counter()
         models = _build_models(out, quick, workers)
         mus = (1.0, 0.09) if quick else casestudy.MUS
@@ -211,13 +210,11 @@ def demo(
 
 def _build_models(out: Path, quick: bool, workers: int) -> SpeedModels:
     """Runs (or reuses) the sweeps, labels and training, and loads the models trained."""
-    try:
-        from terrain_speed.data.labels import write_labels
-        from terrain_speed.data.sweep import MODEL_KINDS, SweepSettings, load_grid, run_sweep
-        from terrain_speed.learning.speed_models import LearnedSpeedModels, ModelFileError
-        from terrain_speed.learning.train import load_labels, train_all
-    except ImportError as err:
-        raise InputError(f"demo: the learning pipeline is not available ({err})") from None
+    from terrain_speed.data.labels import write_labels
+    from terrain_speed.data.sweep import MODEL_KINDS, SweepSettings, load_grid, run_sweep
+    from terrain_speed.learning.speed_models import LearnedSpeedModels, ModelFileError
+    from terrain_speed.learning.train import load_labels, train_all
+
     preset = "quick" if quick else "seed"
     data_dir = out / "data" / preset
     settings = SweepSettings(workers=workers)

@@ -13,7 +13,7 @@ from terrain_speed.artifacts import temp_path, write_atomic
 from terrain_speed.cli._app import InputError, app, print_json, user_errors
 from terrain_speed.sim.loop import RunResult
 from terrain_speed.sim.scene import to_mjcf
-from terrain_speed.trials.setups import (
+from terrain_speed.trials import (
     ArcTrial,
     FlatTrial,
     PatchTrial,
@@ -23,7 +23,8 @@ from terrain_speed.trials.setups import (
     run_trial,
 )
 from terrain_speed.vehicle.jackal import VehicleParams
-from terrain_speed.world.course import MU_MAX, MU_MIN, load_course
+from terrain_speed.world.course import load_course
+from terrain_speed.world.course_schema import MU_MAX, MU_MIN
 
 _VEHICLE = VehicleParams()
 
@@ -38,6 +39,27 @@ def _print_run(result: RunResult, title: str) -> None:
     for key, value in result.metrics().items():
         table.add_row(key, str(value))
     Console().print(table)
+
+
+def _turn_trial(
+    turn_rad: float,
+    mu: float,
+    speed: float,
+    delta: float,
+    leg_m: float,
+    patch_mu: float | None,
+    patch_m: float,
+    radius_m: float,
+) -> tuple[FlatTrial | PatchTrial | ArcTrial, str, dict[str, float], str]:
+    """Returns the `trial` command's trial, its kind, its extra JSON fields and its title."""
+    if patch_mu is not None:
+        t = PatchTrial(turn_rad, patch_mu, mu, patch_m, speed, delta_m=delta, leg_m=leg_m)
+        on = f", corner on a {2 * patch_m:g} m patch of mu={patch_mu:g}"
+        return t, "patch", {"patch_mu": patch_mu, "patch_m": patch_m}, on
+    if radius_m > 0.0:
+        a = ArcTrial(turn_rad, mu, radius_m, speed, delta_m=delta, leg_m=leg_m)
+        return a, "arc", {"radius_m": radius_m}, f", an arc of radius {radius_m:g} m"
+    return FlatTrial(turn_rad, mu, speed, delta_m=delta, leg_m=leg_m), "flat", {}, ""
 
 
 @app.command()
@@ -74,19 +96,9 @@ def trial(
             problems.append("--radius-m: a patch trial's corner is sharp (give one of the two)")
         if problems:
             raise InputError(problems)
-        turn_rad = math.radians(turn_deg)
-        t: FlatTrial | PatchTrial | ArcTrial
-        extra: dict[str, float]
-        if patch_mu is not None:
-            t = PatchTrial(turn_rad, patch_mu, mu, patch_m, speed, delta_m=delta, leg_m=leg_m)
-            kind, extra = "patch", {"patch_mu": patch_mu, "patch_m": patch_m}
-            on = f", corner on a {2 * patch_m:g} m patch of mu={patch_mu:g}"
-        elif radius_m > 0.0:
-            t = ArcTrial(turn_rad, mu, radius_m, speed, delta_m=delta, leg_m=leg_m)
-            kind, extra, on = "arc", {"radius_m": radius_m}, f", an arc of radius {radius_m:g} m"
-        else:
-            t = FlatTrial(turn_rad, mu, speed, delta_m=delta, leg_m=leg_m)
-            kind, extra, on = "flat", {}, ""
+        t, kind, extra, on = _turn_trial(
+            math.radians(turn_deg), mu, speed, delta, leg_m, patch_mu, patch_m, radius_m
+        )
         result = run_trial(t)
     if json_out:
         print_json(

@@ -20,7 +20,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 from terrain_speed.data.labels import DELTAS_M, flat_labels  # noqa: E402
-from terrain_speed.data.sweep import StoreError, load_sweep  # noqa: E402
+from terrain_speed.data.store import StoreError, load_sweep  # noqa: E402
 
 # Ramp outcome classes, in colour-map order.
 OUTCOMES = ("success", "flipped", "stalled", "other failure")

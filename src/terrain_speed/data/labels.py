@@ -27,7 +27,7 @@ import numpy as np
 import pyarrow as pa
 
 from terrain_speed.artifacts import write_atomic
-from terrain_speed.data.sweep import StoreError, load_sweep, write_table
+from terrain_speed.data.store import StoreError, load_sweep, write_table
 
 # Section V-B-1 judges the runs at 0.5 ... 4 m. Below that (beyond the paper): walls at delta
 # leave the body's centre delta - 0.31 m (PlannerParams.wall_clearance_m), and random courses
@@ -175,12 +175,7 @@ def ramp_labels(rows: Sequence[dict[str, Any]], robust: bool = True) -> pa.Table
             all(ok_at[c].get(v, True) for c in near) and ok_at[(length, angle, mu)][v]
             for v in speeds
         ]
-        if angle < 0:
-            # A descent's bound is a maximum: every slower speed must be safe too.
-            hi = max_safe_speed(speeds, ok)
-            band = (min(speeds), hi) if hi > 0.0 else None
-        else:
-            band = safe_band(speeds, ok)
+        band = _ramp_band(speeds, ok, descent=angle < 0)
         out.append(
             {
                 "length_m": length,
@@ -192,18 +187,31 @@ def ramp_labels(rows: Sequence[dict[str, Any]], robust: bool = True) -> pa.Table
                 "n_speeds": len(rs),
             }
         )
-    schema = pa.schema(
-        [
-            ("length_m", pa.float64()),
-            ("angle_rad", pa.float64()),
-            ("mu", pa.float64()),
-            ("traversable", pa.bool_()),
-            ("min_safe_speed_mps", pa.float64()),
-            ("max_safe_speed_mps", pa.float64()),
-            ("n_speeds", pa.int64()),
-        ]
-    )
-    return pa.Table.from_pylist(out, schema=schema)
+    return pa.Table.from_pylist(out, schema=RAMP_LABEL_SCHEMA)
+
+
+RAMP_LABEL_SCHEMA = pa.schema(
+    [
+        ("length_m", pa.float64()),
+        ("angle_rad", pa.float64()),
+        ("mu", pa.float64()),
+        ("traversable", pa.bool_()),
+        ("min_safe_speed_mps", pa.float64()),
+        ("max_safe_speed_mps", pa.float64()),
+        ("n_speeds", pa.int64()),
+    ]
+)
+
+
+def _ramp_band(
+    speeds: Sequence[float], ok: Sequence[bool], descent: bool
+) -> tuple[float, float] | None:
+    """Returns a ramp cell's safe band (None: no speed is safe), see `ramp_labels`."""
+    if descent:
+        # A descent's bound is a maximum: every slower speed must be safe too.
+        hi = max_safe_speed(speeds, ok)
+        return (min(speeds), hi) if hi > 0.0 else None
+    return safe_band(speeds, ok)
 
 
 def stopping_distance_at(stopping: Sequence[tuple[float, float]], mu: float) -> float:

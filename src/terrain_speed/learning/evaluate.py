@@ -8,28 +8,37 @@
 - traversability: false positives and negatives on the training points (section V-C-2: the
   paper had one of each over 161 points) and the error share under k-fold cross-validation;
 - flat_feasible (beyond the paper): the same, against whether any tested speed was safe;
-- figures: Fig. 7 (traversability, data vs prediction) and Fig. 8 (noisy predictions, raw
-  and adjusted, against the data).
+- figures (`evaluation_figures`): Fig. 7 (traversability, data vs prediction) and Fig. 8
+  (noisy predictions, raw and adjusted, against the data).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from terrain_speed.data.labels import write_json
-from terrain_speed.learning import speed_models as sm
-from terrain_speed.learning import train
+from terrain_speed.learning.model_files import NETWORK_NAMES
+from terrain_speed.learning.network import Network, adjust_samples
+from terrain_speed.learning.network_specs import RAMP_SIGN, SPECS
+from terrain_speed.learning.speed_models import LearnedSpeedModels, UncertaintySettings
+from terrain_speed.learning.train import TrainSettings, fit_rows
+from terrain_speed.learning.training_data import (
+    Labels,
+    flat_speed_rows,
+    load_labels,
+    network_data,
+)
 
 REPORT_FILE = "evaluation.json"
 FIG7_FILE = "fig7_traversability.png"
 FIG8_FLAT_FILE = "fig8_flat.png"
 FIG8_RAMP_FILE = "fig8_ramps.png"
 FIG_FEASIBLE_FILE = "fig_flat_feasible.png"
+Classified = tuple[np.ndarray, np.ndarray, np.ndarray]  # raw inputs (N, 3), truth, prediction
 # A prediction counts as above (below) a measured speed only beyond float noise of the grid.
 _TOL_MPS = 1e-6
 
@@ -40,7 +49,7 @@ class EvaluateSettings:
 
     cv_folds: int = 5  # k of the k-fold cross-validation of the two classifiers
     seed: int = 0  # seeds the noise of the K-sample predictions and the fold split
-    uncertainty: sm.UncertaintySettings = sm.UncertaintySettings()
+    uncertainty: UncertaintySettings = UncertaintySettings()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -87,34 +96,32 @@ def _share(flags: np.ndarray) -> float:
     return round(float(np.mean(flags)), 4) if len(flags) else 0.0
 
 
-def _measured(name: str, labels: train.Labels) -> tuple[np.ndarray, np.ndarray]:
+def _measured(name: str, labels: Labels) -> tuple[np.ndarray, np.ndarray]:
     """Returns a network's raw inputs and its labels as measured (0.0 kept, not clipped)."""
-    x_raw, _ = train.network_data(name, labels)
+    x_raw, _ = network_data(name, labels)
     if name == "flat":
-        keep = train.flat_speed_rows(labels)
+        keep = flat_speed_rows(labels)
         return x_raw, labels.flat["max_safe_speed_mps"][keep].astype(np.float64)
     r = labels.ramp
-    sign = train.RAMP_SIGN[name]
-    col = train.SPECS[name].target
+    sign = RAMP_SIGN[name]
+    col = SPECS[name].target
     keep = (np.sign(r["angle_rad"]) == sign) & r["traversable"].astype(bool) & np.isfinite(r[col])
     return x_raw, r[col][keep].astype(np.float64)
 
 
-def speed_check(
-    net: sm.Network, name: str, labels: train.Labels, settings: EvaluateSettings
-) -> SpeedCheck:
+def speed_check(net: Network, name: str, labels: Labels, settings: EvaluateSettings) -> SpeedCheck:
     """Runs one speed network on its label rows, raw and K-sample adjusted."""
     x_raw, measured = _measured(name, labels)
-    side = -1.0 if train.SPECS[name].unsafe_side == "over" else 1.0
-    rng = np.random.default_rng([settings.seed, sm.NETWORK_NAMES.index(name)])
+    side = -1.0 if SPECS[name].unsafe_side == "over" else 1.0
+    rng = np.random.default_rng([settings.seed, NETWORK_NAMES.index(name)])
     u = settings.uncertainty
     samples = net.samples(x_raw, u.samples, rng)  # (N, K)
-    adjusted, _, _ = sm.adjust_samples(net, samples, u.std_multiple, side)
+    adjusted, _, _ = adjust_samples(net, samples, u.std_multiple, side)
     return SpeedCheck(x_raw, measured, net.point(x_raw), samples, adjusted, side)
 
 
 def traversable_prob(
-    net: sm.Network, x_raw: np.ndarray, k: int, rng: np.random.Generator
+    net: Network, x_raw: np.ndarray, k: int, rng: np.random.Generator
 ) -> np.ndarray:
     """Returns the mean probability over K noisy copies per row, as `ramp_traversable` (and
     `flat_feasible`) do."""
@@ -122,12 +129,12 @@ def traversable_prob(
 
 
 def classifier_check(
-    net: sm.Network, name: str, labels: train.Labels, settings: EvaluateSettings
+    net: Network, name: str, labels: Labels, settings: EvaluateSettings
 ) -> tuple[dict[str, Any], np.ndarray, np.ndarray, np.ndarray]:
     """Returns a classifier's false positives/negatives on its label rows (K-sample mean
     probability >= 0.5 as positive), with its raw inputs, truth and prediction."""
-    x_raw, y = train.network_data(name, labels)
-    rng = np.random.default_rng([settings.seed, sm.NETWORK_NAMES.index(name)])
+    x_raw, y = network_data(name, labels)
+    rng = np.random.default_rng([settings.seed, NETWORK_NAMES.index(name)])
     pred = traversable_prob(net, x_raw, settings.uncertainty.samples, rng) >= 0.5
     truth = y >= 0.5
     report = {
@@ -140,13 +147,13 @@ def classifier_check(
 
 def cross_validate_classifier(
     name: str,
-    labels: train.Labels,
-    train_settings: train.TrainSettings,
+    labels: Labels,
+    train_settings: TrainSettings,
     settings: EvaluateSettings,
 ) -> dict[str, Any]:
     """Returns k-fold CV errors of a classifier network (traversability, or flat_feasible;
     retrained per fold), keyed `{name}_cv_*`."""
-    x_raw, y = train.network_data(name, labels)
+    x_raw, y = network_data(name, labels)
     n = len(y)
     folds = np.array_split(
         np.random.default_rng(settings.seed).permutation(n), min(settings.cv_folds, n)
@@ -156,7 +163,7 @@ def cross_validate_classifier(
     for i, held in enumerate(folds):
         mask = np.ones(n, bool)
         mask[held] = False
-        net, _, _, _ = train.fit_rows(name, x_raw, y, train_settings, labels, mask, fold=i + 1)
+        net, _, _, _ = fit_rows(name, x_raw, y, train_settings, labels, mask, fold=i + 1)
         predicted[held] = (
             traversable_prob(net, x_raw[held], settings.uncertainty.samples, rng) >= 0.5
         )
@@ -170,11 +177,11 @@ def cross_validate_classifier(
     }
 
 
-def _train_settings_of(net: sm.Network) -> train.TrainSettings:
+def _train_settings_of(net: Network) -> TrainSettings:
     """Returns the training settings recorded in a model file (CV retrains with the same)."""
     recorded = net.metadata.get("training", {})
-    fields = {f.name for f in dataclasses.fields(train.TrainSettings)}
-    return train.TrainSettings(**{k: v for k, v in recorded.items() if k in fields})
+    fields = {f.name for f in dataclasses.fields(TrainSettings)}
+    return TrainSettings(**{k: v for k, v in recorded.items() if k in fields})
 
 
 def evaluate(
@@ -185,8 +192,8 @@ def evaluate(
 ) -> dict[str, Any]:
     """Evaluates a model set on a labels directory; writes the report and figures to `out_dir`."""
     settings = settings or EvaluateSettings()
-    models = sm.LearnedSpeedModels.load(models_dir, settings.uncertainty)
-    labels = train.load_labels(labels_dir)
+    models = LearnedSpeedModels.load(models_dir, settings.uncertainty)
+    labels = load_labels(labels_dir)
     report: dict[str, Any] = {
         "models_dir": str(models.source),
         "labels_dir": str(labels.directory),
@@ -229,188 +236,9 @@ def evaluate(
     }
     if out_dir is not None:
         out_dir = Path(out_dir)
+        from terrain_speed.learning.evaluation_figures import write_figures  # matplotlib
+
         figures = write_figures(out_dir, checks, (x_raw, truth, pred), (x_f, truth_f, pred_f))
         report["figures"] = [str(p) for p in figures]
         write_json(out_dir / REPORT_FILE, report)
     return report
-
-
-# --- figures ----------------------------------------------------------------------------------
-
-
-Classified = tuple[np.ndarray, np.ndarray, np.ndarray]  # raw inputs (N, 3), truth, prediction
-
-
-def _classifier_figure(
-    path: Path,
-    rows: Classified,
-    panel: tuple[int, str],
-    xy: tuple[int, int],
-    names: tuple[str, str, str, str],
-    title: str,
-    x_scale: float = 1.0,
-    log_y: bool = False,
-) -> None:
-    """Writes data (top) vs prediction (bottom) of a classifier, one column per value of input
-    `panel` (index, label), input columns `xy` on the axes (x times `x_scale`, y on a log axis
-    if `log_y`); `names`: x label, y label, positive, negative."""
-    import matplotlib.pyplot as plt
-
-    x_raw, truth, pred = rows
-    col, label = panel
-    values = sorted(set(x_raw[:, col].tolist()))
-    fig, axes = plt.subplots(
-        2, len(values), figsize=(4 * len(values), 7), squeeze=False, sharex=True, sharey=True
-    )
-    px, py = x_raw[:, xy[0]] * x_scale, x_raw[:, xy[1]]
-    for j, value in enumerate(values):
-        in_panel = np.isclose(x_raw[:, col], value)
-        for i, (flags, what) in enumerate(((truth, "data"), (pred, "prediction"))):
-            ax = axes[i, j]
-            for ok, marker, colour, name in (
-                (True, "o", "tab:green", names[2]),
-                (False, "x", "tab:red", names[3]),
-            ):
-                sel = in_panel & (flags == ok)
-                ax.scatter(px[sel], py[sel], marker=marker, c=colour, label=name)
-            if i == 1:
-                wrong = in_panel & (pred != truth)
-                ax.scatter(
-                    px[wrong], py[wrong], s=180, facecolors="none", edgecolors="k",
-                    label="misclassified",
-                )  # fmt: skip
-            ax.set_title(f"{what}, {label} = {value:g}")
-            ax.set_xlabel(names[0])
-            ax.set_ylabel(names[1])
-            if log_y:
-                ax.set_yscale("log")
-    axes[1, 0].legend(loc="best", fontsize=8)
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(_tmp(path), dpi=90, format="png")
-    plt.close(fig)
-    _commit(path)
-
-
-def write_figures(
-    out_dir: Path,
-    checks: dict[str, SpeedCheck],
-    traversability: Classified,
-    feasible: Classified,
-) -> list[Path]:
-    """Writes the Fig. 7 and Fig. 8 equivalents and the flat_feasible map as PNGs; returns
-    their paths."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out_dir.mkdir(parents=True, exist_ok=True)
-    paths = [
-        out_dir / FIG7_FILE,
-        out_dir / FIG8_FLAT_FILE,
-        out_dir / FIG8_RAMP_FILE,
-        out_dir / FIG_FEASIBLE_FILE,
-    ]
-
-    # Fig. 7: traversability per mu, data (top) vs prediction (bottom), length x signed angle.
-    _classifier_figure(
-        paths[0], traversability, (2, "mu"), (0, 1),
-        ("ramp length (m)", "ramp angle (rad)", "traversable", "not"),
-        "Fig. 7 equivalent: ramp traversability, training data vs network",
-    )  # fmt: skip
-    # Beyond the paper: where some tested speed keeps a turn within delta, per delta up to
-    # 0.5 m (above it every turn is feasible on the seed grid), turn x log10 mu.
-    x_f, truth_f, pred_f = feasible
-    narrow = x_f[:, 2] <= 0.5 + 1e-9
-    _classifier_figure(
-        paths[3], (x_f[narrow], truth_f[narrow], pred_f[narrow]), (2, "delta (m)"), (1, 0),
-        ("turn (deg)", "mu", "some speed safe", "none"),
-        "flat_feasible: is any tested speed safe through the turn? training data vs network",
-        x_scale=math.degrees(1.0), log_y=True,
-    )  # fmt: skip
-
-    # Fig. 8 (flat): max safe speed vs turn angle per mu for two deltas.
-    flat = checks["flat"]
-    mus = sorted(set(flat.x_raw[:, 0].tolist()), reverse=True)
-    deltas = sorted(set(flat.x_raw[:, 2].tolist()))
-    show = sorted({deltas[0], deltas[-1]})
-    fig, axes = plt.subplots(
-        len(show), len(mus), figsize=(3.6 * len(mus), 3.2 * len(show)), squeeze=False, sharey=True
-    )
-    for i, d in enumerate(show):
-        for j, mu in enumerate(mus):
-            ax = axes[i, j]
-            rows = np.isclose(flat.x_raw[:, 0], mu) & np.isclose(flat.x_raw[:, 2], d)
-            turn_deg = np.degrees(flat.x_raw[rows, 1])
-            order = np.argsort(turn_deg)
-            k = flat.samples_mps.shape[1]
-            ax.scatter(
-                np.repeat(turn_deg, k),
-                flat.samples_mps[rows].ravel(),
-                s=4,
-                c="tab:purple",
-                alpha=0.4,
-                label="noisy predictions",
-            )
-            ax.plot(
-                turn_deg[order],
-                flat.measured_mps[rows][order],
-                "ks-",
-                ms=3,
-                label="measured max safe",
-            )
-            ax.plot(
-                turn_deg[order],
-                flat.adjusted_mps[rows][order],
-                "-",
-                c="tab:green",
-                lw=2,
-                label="adjusted (mean - 2 sigma)",
-            )
-            ax.set_title(f"mu = {mu:g}, delta = {d:g} m", fontsize=9)
-            ax.set_xlabel("turn angle (deg)")
-            ax.set_ylim(0, 2.1)
-    axes[0, 0].set_ylabel("speed (m/s)")
-    axes[0, 0].legend(loc="lower left", fontsize=7)
-    fig.suptitle("Fig. 8 equivalent: flat network, noisy and adjusted predictions against the data")
-    fig.tight_layout()
-    fig.savefig(_tmp(paths[1]), dpi=90, format="png")
-    plt.close(fig)
-    _commit(paths[1])
-
-    # Fig. 8 (ramps): predicted vs measured bound, downhill and uphill.
-    names = ("downhill", "uphill", "uphill_max")
-    fig, axes = plt.subplots(1, len(names), figsize=(5 * len(names), 4.5), squeeze=False)
-    for ax, name in zip(axes[0], names, strict=True):
-        c = checks[name]
-        k = c.samples_mps.shape[1]
-        ax.scatter(
-            np.repeat(c.measured_mps, k),
-            c.samples_mps.ravel(),
-            s=4,
-            c="tab:purple",
-            alpha=0.4,
-            label="noisy predictions",
-        )
-        ax.scatter(c.measured_mps, c.adjusted_mps, s=14, c="tab:green", label="adjusted")
-        ax.plot([0, 2.1], [0, 2.1], "k--", lw=1)
-        unsafe = "above" if c.side < 0 else "below"
-        ax.set_title(f"{name}: unsafe {unsafe} the diagonal", fontsize=10)
-        ax.set_xlabel("measured bound (m/s)")
-        ax.set_ylabel("predicted bound (m/s)")
-        ax.legend(loc="best", fontsize=8)
-    fig.suptitle("Fig. 8 equivalent: ramp speed bounds")
-    fig.tight_layout()
-    fig.savefig(_tmp(paths[2]), dpi=90, format="png")
-    plt.close(fig)
-    _commit(paths[2])
-    return paths
-
-
-def _tmp(path: Path) -> Path:
-    return path.with_name(f".{path.name}.tmp")
-
-
-def _commit(path: Path) -> None:
-    _tmp(path).replace(path)

@@ -11,13 +11,15 @@ traversability and flat_feasible, learn with binary cross-entropy.
 
 Deterministic: one PRNG key per network from (seed, network name) drives the initial weights
 and the noise, so the same labels and seed give bit-identical model files.
+
+The label files and each network's rows are `training_data`'s, what each network learns is
+`network_specs`'; this module is the JAX side and the writing of the model set.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import importlib.metadata
-import math
 import time
 import zlib
 from collections.abc import Callable
@@ -31,90 +33,28 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from terrain_speed.artifacts import ProblemError
-from terrain_speed.data.labels import FLAT_SPEED_MIN_DELTA_M, read_json, write_json
-from terrain_speed.data.sweep import StoreError, read_table, write_table
-from terrain_speed.learning import speed_models as sm
+from terrain_speed.artifacts import write_atomic
+from terrain_speed.learning.model_files import (
+    FORMAT_VERSION,
+    LOOKAHEAD_FILE,
+    NETWORK_INPUTS,
+    NETWORK_NAMES,
+    NETWORK_TRANSFORMS,
+    network_from_parts,
+    save_network,
+)
+from terrain_speed.learning.network import Network, feature_matrix, predict_adjusted
+from terrain_speed.learning.network_specs import SPECS, NetworkSpec, sigmoid_range
+from terrain_speed.learning.speed_models import UncertaintySettings
+from terrain_speed.learning.training_data import (
+    Labels,
+    TrainingError,
+    domain_of,
+    grid_of,
+    load_labels,
+    network_data,
+)
 from terrain_speed.vehicle.jackal import VehicleParams
-
-FLAT_LABELS = "flat_labels.parquet"
-RAMP_LABELS = "ramp_labels.parquet"
-LABEL_FILES = (FLAT_LABELS, RAMP_LABELS, sm.LOOKAHEAD_FILE)
-# Labels' Parquet metadata keys copied into every model file (provenance of the sweep behind them).
-PROVENANCE_KEYS = ("source_provenance_hash", "vehicle_hash", "mujoco_version", "package_version")
-
-
-class TrainingError(ProblemError):
-    """Labels that cannot be trained on: each line is 'file: field: reason'."""
-
-
-@dataclasses.dataclass(frozen=True)
-class NetworkSpec:
-    """What one network learns: its target, architecture and loss."""
-
-    name: str
-    target: str  # label column
-    units: tuple[str, ...]  # of the raw inputs (sm.NETWORK_INPUTS order)
-    hidden: int  # neurons in the one hidden layer
-    output: str  # "speed" (scaled sigmoid, clipped to output_range_mps) or "probability"
-    output_range_mps: tuple[float, float]
-    unsafe_side: str  # "over", "under" (asymmetric MSE) or "none" (BCE)
-    description: str
-
-
-SPECS: dict[str, NetworkSpec] = {
-    "flat": NetworkSpec(
-        "flat", "max_safe_speed_mps", ("1", "rad", "m"), 10, "speed", (0.2, 2.0), "over",
-        "max safe speed through a turn on flat ground (section V-B-2)",
-    ),
-    # 24 hidden units (the paper's 5 fitted its 0.4-0.6 rad grid): over the seed grid's
-    # 0.1-0.9 rad, 0.5-4.5 m, mu 0.05-1 box 5 units misjudged 4.4 % of the training ramps,
-    # 24 units 0.2 % (5-fold CV: 5.0 % vs 4.1 %; before the 0.2 and 0.3 m lengths; docs/models.md).
-    # Beyond the paper: whether any tested speed gets through the turn within delta. Pure
-    # pursuit cuts a 90 degree corner by ~0.43 m even at 0.2 m/s, so 102 of the 756 flat
-    # labels are 0.0 (turns of 45-150 deg at delta 0.25-0.4 m); the flat network, whose
-    # output floor is the slowest speed, cannot say "none" (docs/models.md). 24 units, as
-    # traversability, chosen on the 756 rows at delta >= 0.25 m: 5-fold CV 1.7 % (10 units
-    # 2.1 %; noise 0.1 instead of 0.02: 2.2 %); on all 1 092 rows (delta from 0.05 m) 2.6 %.
-    "flat_feasible": NetworkSpec(
-        "flat_feasible", "feasible", ("1", "rad", "m"), 24, "probability", (0.0, 1.0), "none",
-        "probability that some tested speed keeps the turn within delta (beyond the paper)",
-    ),
-    "traversability": NetworkSpec(
-        "traversability", "traversable", ("m", "rad", "1"), 24, "probability", (0.0, 1.0), "none",
-        "probability the ramp can be crossed at some tested speed (section V-C-2)",
-    ),
-    "downhill": NetworkSpec(
-        "downhill", "max_safe_speed_mps", ("1", "rad", "m"), 10, "speed", (0.1, 2.0), "over",
-        "max safe speed down a traversable ramp (section V-C-3)",
-    ),
-    "uphill": NetworkSpec(
-        "uphill", "min_safe_speed_mps", ("1", "rad", "m"), 10, "speed", (0.1, 2.0), "under",
-        "min safe speed up a traversable ramp (section V-C-3)",
-    ),
-    # Beyond the paper: steep climbs flip above a speed too (1 m at +0.6 rad, mu = 1: safe
-    # 0.1-1.6 m/s), so the climb gets an upper bound like the descent's.
-    "uphill_max": NetworkSpec(
-        "uphill_max", "max_safe_speed_mps", ("1", "rad", "m"), 10, "speed", (0.1, 2.0), "over",
-        "max safe speed up a traversable ramp (beyond the paper: steep climbs flip when fast)",
-    ),
-}  # fmt: skip
-
-
-# Which ramp rows a ramp-bound network learns from: descents (-1) or climbs (+1).
-RAMP_SIGN = {"downhill": -1.0, "uphill": 1.0, "uphill_max": 1.0}
-
-# The scaled sigmoid of a speed network reaches this far beyond its clip range, so a label at
-# the slowest (or fastest) tested speed is reachable rather than only approached.
-SIGMOID_HEADROOM_MPS = 0.1
-
-
-def sigmoid_range(spec: NetworkSpec) -> tuple[float, float]:
-    """Returns the span of a network's scaled sigmoid (probability: 0..1)."""
-    if spec.output == "probability":
-        return (0.0, 1.0)
-    lo, hi = spec.output_range_mps
-    return (lo - SIGMOID_HEADROOM_MPS, hi + SIGMOID_HEADROOM_MPS)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -158,128 +98,6 @@ class TrainSettings:
         if name == "flat_feasible":
             return self.feasibility_noise_std
         return self.input_noise_std
-
-
-@dataclasses.dataclass(frozen=True)
-class Labels:
-    """The label tables of one labels directory, with their checksums and provenance."""
-
-    directory: Path
-    flat: dict[str, np.ndarray]  # column -> (N,) values
-    ramp: dict[str, np.ndarray]
-    sha256: dict[str, str]  # file name -> sha256 of its bytes
-    provenance: dict[str, dict[str, str]]  # file name -> PROVENANCE_KEYS found in its metadata
-
-
-_FLAT_COLUMNS = ("turn_rad", "mu", "delta_m", "max_safe_speed_mps")
-_RAMP_COLUMNS = (
-    "length_m",
-    "angle_rad",
-    "mu",
-    "traversable",
-    "min_safe_speed_mps",
-    "max_safe_speed_mps",
-)
-
-
-def load_labels(labels_dir: Path) -> Labels:
-    """Reads and verifies flat_labels.parquet, ramp_labels.parquet and lookahead.json."""
-    labels_dir = Path(labels_dir)
-    problems: list[str] = []
-    tables: dict[str, dict[str, np.ndarray]] = {}
-    provenance: dict[str, dict[str, str]] = {}
-    for file, columns in ((FLAT_LABELS, _FLAT_COLUMNS), (RAMP_LABELS, _RAMP_COLUMNS)):
-        try:
-            table, meta = read_table(labels_dir / file)
-        except StoreError as err:
-            problems.extend(err.problems)
-            continue
-        missing = [c for c in columns if c not in table.column_names]
-        if missing:
-            problems.append(f"{labels_dir / file}: columns: missing {missing}")
-            continue
-        if table.num_rows == 0:
-            problems.append(f"{labels_dir / file}: (rows): the table is empty")
-            continue
-        tables[file] = {c: table.column(c).to_numpy(zero_copy_only=False) for c in columns}
-        provenance[file] = {k: meta[k] for k in PROVENANCE_KEYS if k in meta}
-    try:
-        look = read_json(labels_dir / sm.LOOKAHEAD_FILE)
-        provenance[sm.LOOKAHEAD_FILE] = {k: str(look[k]) for k in PROVENANCE_KEYS if k in look}
-        sm.load_lookahead(labels_dir / sm.LOOKAHEAD_FILE)
-    except StoreError as err:
-        problems.extend(err.problems)
-    except sm.ModelFileError as err:
-        problems.extend(err.problems)
-    if problems:
-        raise TrainingError(problems)
-    return Labels(
-        directory=labels_dir,
-        flat=tables[FLAT_LABELS],
-        ramp=tables[RAMP_LABELS],
-        sha256={f: sm.sha256_file(labels_dir / f) for f in LABEL_FILES},
-        provenance=provenance,
-    )
-
-
-def flat_speed_rows(labels: Labels) -> np.ndarray:
-    """Returns which flat label rows the flat speed network learns from (delta >=
-    FLAT_SPEED_MIN_DELTA_M; below it nearly every bend is 0.0, and only flat_feasible learns)."""
-    return labels.flat["delta_m"] >= FLAT_SPEED_MIN_DELTA_M - 1e-9
-
-
-def network_data(name: str, labels: Labels) -> tuple[np.ndarray, np.ndarray]:
-    """Returns a network's raw inputs (N, 3) in sm.NETWORK_INPUTS order and targets (N,)."""
-    spec = SPECS[name]
-    if name in ("flat", "flat_feasible"):
-        t = labels.flat
-        x = np.stack([t["mu"], t["turn_rad"], t["delta_m"]], axis=1)
-        if name == "flat_feasible":  # 1: some tested speed was safe
-            return x.astype(np.float64), (t["max_safe_speed_mps"] > 0.0).astype(np.float64)
-        # A label of 0.0 (even the slowest speed failed) becomes the output floor: the closest
-        # the network can get; evaluation still counts it against the measured 0.0, and
-        # flat_feasible learns it.
-        keep = flat_speed_rows(labels)
-        y = np.clip(t["max_safe_speed_mps"][keep], *spec.output_range_mps)
-        return x[keep].astype(np.float64), y.astype(np.float64)
-    r = labels.ramp
-    if name == "traversability":
-        x = np.stack([r["length_m"], r["angle_rad"], r["mu"]], axis=1)
-        return x.astype(np.float64), r["traversable"].astype(np.float64)
-    sign = RAMP_SIGN[name]
-    keep = (np.sign(r["angle_rad"]) == sign) & r["traversable"].astype(bool)
-    keep &= np.isfinite(r[spec.target])
-    x = np.stack([r["mu"][keep], r["angle_rad"][keep], r["length_m"][keep]], axis=1)
-    return x.astype(np.float64), np.clip(r[spec.target][keep], *spec.output_range_mps).astype(
-        np.float64
-    )
-
-
-def domain_of(name: str, x_raw: np.ndarray) -> dict[str, list[float]]:
-    """Returns the trained box of a network's raw inputs ("angle_rad_abs" = |angle_rad|)."""
-    out: dict[str, list[float]] = {}
-    for i, key in enumerate(sm.NETWORK_INPUTS[name]):
-        col = x_raw[:, i]
-        if key == "angle_rad":
-            col = np.abs(col)
-            key = "angle_rad_abs"
-        out[key] = [float(col.min()), float(col.max())]
-    return out
-
-
-def grid_of(name: str, x_raw: np.ndarray) -> dict[str, list[float]]:
-    """Returns the label grid of a ramp network's raw inputs, as the network is queried
-    (the bound networks take |angle_rad|), for the corner guard; flat and flat_feasible: none
-    (their inputs are queried as they come)."""
-    if name in ("flat", "flat_feasible"):
-        return {}
-    out: dict[str, list[float]] = {}
-    for i, key in enumerate(sm.NETWORK_INPUTS[name]):
-        col = x_raw[:, i]
-        if key == "angle_rad" and name != "traversability":
-            col = np.abs(col)
-        out[key] = sorted({round(float(v), 10) for v in col})
-    return out
 
 
 # --- the JAX side -------------------------------------------------------------------------------
@@ -402,9 +220,9 @@ def model_metadata(
     spec = SPECS[name]
     return {
         "description": spec.description,
-        "inputs": list(sm.NETWORK_INPUTS[name]),
+        "inputs": list(NETWORK_INPUTS[name]),
         "units": list(spec.units),
-        "transforms": list(sm.NETWORK_TRANSFORMS[name]),
+        "transforms": list(NETWORK_TRANSFORMS[name]),
         "target": spec.target,
         "normalisation": {
             "kind": "standard score of the transformed features: (f - mean) / std",
@@ -447,7 +265,7 @@ def model_metadata(
 
 
 def training_metrics(
-    net: sm.Network, x_raw: np.ndarray, y: np.ndarray, loss: float, seed: int
+    net: Network, x_raw: np.ndarray, y: np.ndarray, loss: float, seed: int
 ) -> dict[str, Any]:
     """Returns fit metrics on the training rows (point and K=10, 2-sigma adjusted predictions)."""
     out: dict[str, Any] = {"final_loss": round(loss, 6), "rows": int(len(y))}
@@ -461,8 +279,8 @@ def training_metrics(
         }
         return out
     side = -1.0 if SPECS[net.name].unsafe_side == "over" else 1.0
-    settings = sm.UncertaintySettings()
-    adjusted, _, _ = sm.predict_adjusted(
+    settings = UncertaintySettings()
+    adjusted, _, _ = predict_adjusted(
         net, x_raw, settings.samples, settings.std_multiple, side, np.random.default_rng(seed)
     )
     tol = 1e-9
@@ -481,7 +299,7 @@ class TrainedNetwork:
     """One trained network and what it took."""
 
     name: str
-    network: sm.Network
+    network: Network
     weights: dict[str, np.ndarray]
     metadata: dict[str, Any]
     wall_s: float
@@ -495,22 +313,22 @@ def fit_rows(
     labels: Labels,
     mask: np.ndarray | None = None,
     fold: int = 0,
-) -> tuple[sm.Network, dict[str, np.ndarray], dict[str, Any], float]:
+) -> tuple[Network, dict[str, np.ndarray], dict[str, Any], float]:
     """Trains one network on the rows of `mask` (None: all); returns (net, weights, meta, loss).
 
     Normalisation and the trained box come from the masked rows only; the other rows stay in
     the arrays as zero-weight padding, so every fold of a cross-validation shares one compile.
     """
     keep = np.ones(len(y), bool) if mask is None else mask.astype(bool)
-    x_feat = sm.feature_matrix(sm.NETWORK_TRANSFORMS[name], x_raw)
+    x_feat = feature_matrix(NETWORK_TRANSFORMS[name], x_raw)
     mean, std = normalisation(x_feat[keep])
     weights, loss = fit_network(
         name, (x_feat - mean) / std, y, settings, keep.astype(np.float64), fold
     )
     meta = model_metadata(name, x_raw[keep], mean, std, settings, labels)
-    meta = {**meta, "name": name, "format_version": sm.FORMAT_VERSION}
+    meta = {**meta, "name": name, "format_version": FORMAT_VERSION}
     where = Path(f"({name}, in memory)")
-    net = sm.network_from_parts(
+    net = network_from_parts(
         name, meta, {k: v.astype(np.float64) for k, v in weights.items()}, where, where
     )
     return net, weights, meta, loss
@@ -533,88 +351,12 @@ def train_all(
     """Trains the six networks on a labels directory and writes the model set to `models_dir`."""
     settings = settings or TrainSettings()
     labels = load_labels(labels_dir)
-    trained = {name: train_network(name, labels, settings) for name in sm.NETWORK_NAMES}
+    trained = {name: train_network(name, labels, settings) for name in NETWORK_NAMES}
     models_dir = Path(models_dir)
     models_dir.mkdir(parents=True, exist_ok=True)
-    src = labels.directory / sm.LOOKAHEAD_FILE
-    if src.resolve() != (models_dir / sm.LOOKAHEAD_FILE).resolve():
-        sm.write_atomic(models_dir / sm.LOOKAHEAD_FILE, src.read_bytes())
+    src = labels.directory / LOOKAHEAD_FILE
+    if src.resolve() != (models_dir / LOOKAHEAD_FILE).resolve():
+        write_atomic(models_dir / LOOKAHEAD_FILE, src.read_bytes())
     for t in trained.values():
-        sm.save_network(models_dir, t.name, t.weights, t.metadata)
+        save_network(models_dir, t.name, t.weights, t.metadata)
     return trained
-
-
-# --- synthetic labels (tests and benchmarks only; shapes, not physics) ------------------------
-
-
-def write_synthetic_labels(out_dir: Path, seed: int = 0) -> Path:
-    """Writes plausible seed-grid labels: speed falls with turn and low mu, rises with delta."""
-    rng = np.random.default_rng(seed)
-    flat_rows = []
-    for turn_deg in range(0, 166, 15):
-        turn = math.radians(turn_deg)
-        for mu in (1.0, 0.5, 0.09, 0.05, 0.009):
-            for delta in (0.3, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0):
-                grip = math.sqrt(mu)
-                v = 0.2 + 1.8 * math.exp(-2.0 * turn * (1.05 - grip) / (0.5 + delta / 2))
-                v = math.floor((v + rng.uniform(-0.1, 0.1)) / 0.2 + 1e-9) * 0.2
-                v = round(min(max(v, 0.2), 2.0), 1)
-                if delta < 0.4 and turn_deg >= 60:
-                    v = 0.0  # pure pursuit's corner cut alone exceeds delta: no speed is safe
-                flat_rows.append(
-                    {
-                        "turn_rad": turn,
-                        "mu": mu,
-                        "delta_m": delta,
-                        "max_safe_speed_mps": v,
-                        "n_speeds": 10,
-                    }
-                )
-    ramp_rows = []
-    for length in (0.5, 1.0, 1.5, 2.0, 2.5, 3.0):
-        for angle in (0.4, 0.5, 0.55, 0.6, -0.4, -0.5, -0.55, -0.6):
-            for mu in (0.09, 0.5, 1.0):
-                a = abs(angle)
-                if angle > 0:
-                    ok = mu > math.tan(a) * 0.9 - 0.04 * length
-                    lo = min(0.1 + 0.25 * length * math.tan(a) / mu, 2.0)
-                    hi = 2.0
-                else:
-                    ok = not (mu < 0.1 and length > 1.5)
-                    lo = 0.1
-                    hi = max(0.1, 2.0 - 1.5 * math.tan(a) * (1.1 - mu) - 0.1 * length)
-                lo, hi = (
-                    round(math.ceil(lo / 0.1 - 1e-9) * 0.1, 1),
-                    round(math.floor(hi / 0.1 + 1e-9) * 0.1, 1),
-                )
-                ramp_rows.append(
-                    {
-                        "length_m": length, "angle_rad": angle, "mu": mu, "traversable": ok,
-                        "min_safe_speed_mps": lo if ok else math.nan,
-                        "max_safe_speed_mps": hi if ok else math.nan, "n_speeds": 20,
-                    }
-                )  # fmt: skip
-    import pyarrow as pa
-
-    out_dir = Path(out_dir)
-    meta = {
-        "source": "synthetic",
-        "source_provenance_hash": f"synthetic-{seed}",
-        "vehicle_hash": VehicleParams().hash(),
-    }
-    write_table(out_dir / FLAT_LABELS, pa.Table.from_pylist(flat_rows), meta)
-    write_table(out_dir / RAMP_LABELS, pa.Table.from_pylist(ramp_rows), meta)
-    bins = [(0.2, None, 2.5), (0.04, 0.2, 5.0), (0.009, 0.04, 10.0), (0.0, 0.009, 15.0)]
-    write_json(
-        out_dir / sm.LOOKAHEAD_FILE,
-        {
-            "rule": "synthetic: the paper's Table I",
-            "bins": [
-                {"mu_min": lo, "mu_max": hi, "lookahead_m": d, "paper_lookahead_m": d}
-                for lo, hi, d in bins
-            ],
-            "stopping": [[1.0, 1.0], [0.009, 20.0]],
-            **meta,
-        },
-    )
-    return out_dir

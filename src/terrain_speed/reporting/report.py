@@ -240,12 +240,94 @@ def _save(fig: Any, path: Path) -> None:
     _plt().close(fig)
 
 
-def _find(cells: Sequence[Cell], mu: float, variant: str, planner: str) -> Cell | None:
+def _traced(cells: Sequence[Cell], mu: float, variant: str, planner: str) -> RunResult | None:
+    """Returns the run of a cell, if the cells hold it with its traces (figures need them)."""
     for c in cells:
         r = c.row
         if r["mu"] == mu and r.get("variant") == variant and r["planner"] == planner:
-            return c
+            return c.result if c.result is not None and c.result.traces else None
     return None
+
+
+_Panel = tuple[str, Course, RunResult]
+
+
+class _Figures:
+    """The case study's figures, each drawn where the cells hold the runs it shows."""
+
+    def __init__(
+        self, out_dir: Path, cells: Sequence[Cell], courses: dict[tuple[float, str], Course]
+    ):
+        self.out_dir, self.cells, self.courses = out_dir, cells, courses
+
+    def panel(self, mu: float, variant: str, planner: str, label: str) -> _Panel | None:
+        """Returns a speed-map panel of one cell's run, or None without it."""
+        result = _traced(self.cells, mu, variant, planner)
+        return None if result is None else (label, self.courses[(mu, variant)], result)
+
+    def speed_maps(
+        self, name: str, panels: list[_Panel | None], title: str, least: int
+    ) -> list[Path]:
+        """Draws the panels there are as speed maps, if at least `least` of them are."""
+        there = [p for p in panels if p is not None]
+        if len(there) < least:
+            return []
+        path = self.out_dir / name
+        save_speed_maps(path, there, title)
+        return [path]
+
+    def fig10(self) -> list[Path]:
+        """Fig. 10: constant vs adaptive speed on a slippery floor (the paper uses mu = 0.09)."""
+        panels = [
+            self.panel(0.09, "walls", "constant_0.2", "constant 0.2 m/s"),
+            self.panel(0.09, "walls", "constant_2.0", "constant 2.0 m/s"),
+            self.panel(0.09, "walls", "adaptive", "adaptive"),
+        ]
+        title = "Fig. 10: constant vs adaptive speed, mu = 0.09"
+        return self.speed_maps("fig10_speed_map_mu0.09.png", panels, title, least=3)
+
+    def fig11(self) -> list[Path]:
+        """Fig. 11: commanded vs actual speed before turns on mu = 0.05."""
+        result = _traced(self.cells, 0.05, "walls", "adaptive")
+        if result is None:
+            return []
+        path = self.out_dir / "fig11_cmd_vs_actual_mu0.05.png"
+        save_speed_before_turn(path, result, "Fig. 11: commanded vs actual speed, mu = 0.05")
+        return [path]
+
+    def fig12(self) -> list[Path]:
+        """Fig. 12: replanning around ramps B (mu = 0.5) and ramps A (mu = 0.09)."""
+        panels = [
+            self.panel(1.0, "walls", "adaptive", "mu = 1"),
+            self.panel(0.5, "walls", "adaptive", "mu = 0.5"),
+            self.panel(0.09, "walls", "adaptive", "mu = 0.09"),
+        ]
+        title = "Fig. 12: replanning (red star: path switch)"
+        return self.speed_maps("fig12_replanning.png", panels, title, least=2)
+
+    def fig13(self) -> list[Path]:
+        """Fig. 13: delta = 1 m (walls) vs 3 m (open): the course as maps at mu = 0.09 (the
+        paper's case), and the commanded speed along the path on each slippery floor."""
+        panels = [
+            self.panel(0.09, "walls", "adaptive", "delta = 1 m (walls)"),
+            self.panel(0.09, "open", "adaptive", "delta = 3 m (open)"),
+        ]
+        title = "Fig. 13: delta = 1 m vs 3 m, mu = 0.09"
+        files = self.speed_maps("fig13_delta1_vs_3.png", panels, title, least=2)
+        profiles = []
+        for mu in (0.09, 0.05, 0.009):
+            runs = [
+                (label, result)
+                for label, variant in (("delta 1 m", "walls"), ("delta 3 m", "open"))
+                if (result := _traced(self.cells, mu, variant, "adaptive")) is not None
+            ]
+            if len(runs) == 2:
+                profiles.append((f"mu = {mu:g}", runs))
+        if profiles:
+            path = self.out_dir / "fig13_delta1_vs_3_profiles.png"
+            save_speed_profiles(path, profiles, "Fig. 13: commanded speed with delta = 1 m vs 3 m")
+            files.append(path)
+        return files
 
 
 def write_report(
@@ -254,67 +336,10 @@ def write_report(
     """Writes results.json (+ sha256), results.md and the figures that the cells allow."""
     out_dir = Path(out_dir)
     rows = [c.row for c in cells]
-    files = [out_dir / "results.json"]
+    files = [out_dir / "results.json", out_dir / "results.md"]
     write_results(files[0], rows)
     md = "# Case study (section VI)\n\n" + markdown_table(rows) + "\n## Verdicts\n\n"
     md += "".join(f"- {v}\n" for v in verdicts(rows))
-    write_atomic(out_dir / "results.md", md.encode())
-    files.append(out_dir / "results.md")
-
-    def panel(
-        mu: float, variant: str, planner: str, label: str
-    ) -> tuple[str, Course, RunResult] | None:
-        c = _find(cells, mu, variant, planner)
-        if c is None or c.result is None or not c.result.traces:
-            return None
-        return (label, courses[(mu, variant)], c.result)
-
-    # Fig. 10: constant vs adaptive speed on a slippery floor (the paper uses mu = 0.09).
-    p10 = [
-        panel(0.09, "walls", "constant_0.2", "constant 0.2 m/s"),
-        panel(0.09, "walls", "constant_2.0", "constant 2.0 m/s"),
-        panel(0.09, "walls", "adaptive", "adaptive"),
-    ]
-    if all(p10):
-        f = out_dir / "fig10_speed_map_mu0.09.png"
-        save_speed_maps(f, [p for p in p10 if p], "Fig. 10: constant vs adaptive speed, mu = 0.09")
-        files.append(f)
-    # Fig. 11: commanded vs actual speed before turns on mu = 0.05.
-    c11 = _find(cells, 0.05, "walls", "adaptive")
-    if c11 is not None and c11.result is not None and c11.result.traces:
-        f = out_dir / "fig11_cmd_vs_actual_mu0.05.png"
-        save_speed_before_turn(f, c11.result, "Fig. 11: commanded vs actual speed, mu = 0.05")
-        files.append(f)
-    # Fig. 12: replanning around ramps B (mu = 0.5) and ramps A (mu = 0.09).
-    p12 = [panel(1.0, "walls", "adaptive", "mu = 1"), panel(0.5, "walls", "adaptive", "mu = 0.5")]
-    p12.append(panel(0.09, "walls", "adaptive", "mu = 0.09"))
-    if sum(p is not None for p in p12) >= 2:
-        f = out_dir / "fig12_replanning.png"
-        save_speed_maps(f, [p for p in p12 if p], "Fig. 12: replanning (red star: path switch)")
-        files.append(f)
-    # Fig. 13: delta = 1 m (walls) vs 3 m (open): the course as maps at mu = 0.09 (the
-    # paper's case), and the commanded speed along the path on each slippery floor.
-    p13 = [
-        panel(0.09, "walls", "adaptive", "delta = 1 m (walls)"),
-        panel(0.09, "open", "adaptive", "delta = 3 m (open)"),
-    ]
-    if all(p13):
-        f = out_dir / "fig13_delta1_vs_3.png"
-        save_speed_maps(f, [p for p in p13 if p], "Fig. 13: delta = 1 m vs 3 m, mu = 0.09")
-        files.append(f)
-    profiles = []
-    for mu in (0.09, 0.05, 0.009):
-        runs = [
-            (label, c.result)
-            for label, variant in (("delta 1 m", "walls"), ("delta 3 m", "open"))
-            if (c := _find(cells, mu, variant, "adaptive")) is not None
-            and c.result is not None
-            and c.result.traces
-        ]
-        if len(runs) == 2:
-            profiles.append((f"mu = {mu:g}", runs))
-    if profiles:
-        f = out_dir / "fig13_delta1_vs_3_profiles.png"
-        save_speed_profiles(f, profiles, "Fig. 13: commanded speed with delta = 1 m vs 3 m")
-        files.append(f)
-    return files
+    write_atomic(files[1], md.encode())
+    figures = _Figures(out_dir, cells, courses)
+    return files + figures.fig10() + figures.fig11() + figures.fig12() + figures.fig13()

@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Any
+from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
@@ -17,7 +17,8 @@ import numpy as np
 from terrain_speed.control.controller import CONTROL_RATE_HZ, Controller, Observation
 from terrain_speed.sim.scene import PhysicsParams, build_model
 from terrain_speed.vehicle.jackal import WHEEL_NAMES, VehicleParams
-from terrain_speed.world.course import Course, CourseError
+from terrain_speed.world.course import Course
+from terrain_speed.world.course_schema import CourseError
 from terrain_speed.world.geometry import ResampledPath
 
 
@@ -104,6 +105,139 @@ class RunResult:
         }
 
 
+TRACE_KEYS = (
+    "time_s",
+    "x_m",
+    "y_m",
+    "z_m",
+    "yaw_rad",
+    "speed_mps",
+    "cmd_speed_mps",
+    "cmd_yaw_rate_radps",
+    "deviation_m",
+    "progress_m",
+    "path",
+)
+
+
+class _Ending(NamedTuple):
+    """Why a run ended: which verdict (a RunResult flag, or "deviation") and the reason."""
+
+    kind: str
+    reason: str
+
+
+class _Progress:
+    """Where the vehicle is along the active path, and the best progress made (per run)."""
+
+    __slots__ = (
+        "active",
+        "best_progress",
+        "best_tick",
+        "hint",
+        "max_dev",
+        "path",
+        "paths",
+        "replans",
+        "s_m",
+        "stall_min_m",
+    )
+
+    def __init__(self, paths: list[ResampledPath], active: int, stall_min_m: float):
+        self.paths = paths
+        self.stall_min_m = stall_min_m
+        self.active = active
+        self.path = paths[active]
+        self.s_m: list[float] = self.path.s_m.tolist()
+        self.hint = 0
+        self.max_dev = 0.0
+        self.best_progress, self.best_tick = 0.0, 0
+        self.replans = 0
+
+    def switch(self, active: int, tick: int) -> None:
+        """Follows the controller onto path `active` (a replan): progress starts over."""
+        self.active = active
+        self.path = self.paths[active]
+        self.s_m = self.path.s_m.tolist()
+        self.replans += 1
+        self.hint = -1
+        self.best_progress, self.best_tick = -math.inf, tick
+
+    def observe(self, x_m: float, y_m: float, tick: int) -> tuple[float, float]:
+        """Returns (deviation, arc length) of the nearest path point to (x, y), recorded."""
+        path = self.path
+        # A cheap local walk every tick; the full window (hairpins) every 10th tick.
+        if tick % 10 == 0:
+            hint = path.nearest_index(x_m, y_m, self.hint)
+        else:
+            hint = path.walk(x_m, y_m, self.hint)
+        self.hint = hint
+        dev = path.distance_m(x_m, y_m, hint)
+        if dev > self.max_dev:
+            self.max_dev = dev
+        along = self.s_m[hint]
+        if along > self.best_progress + self.stall_min_m:
+            self.best_progress, self.best_tick = along, tick
+        return dev, along
+
+
+@dataclasses.dataclass(frozen=True)
+class _Limits:
+    """A run's verdict thresholds and wheel mapping, computed once before the loop."""
+
+    abort_deviation_m: float
+    timeout_s: float
+    stall_ticks: int  # the stall window in control ticks
+    goal_radius2_m2: float
+    goal_band: int  # path points before the last that count as at the goal
+    cos_flip: float
+    inv_wheel_radius_1pm: float
+    half_track_m: float  # half the effective wheel separation
+    top_speed_mps: float
+    yaw_rate_limit_radps: float
+
+    def before_command(
+        self,
+        progress: _Progress,
+        x_m: float,
+        y_m: float,
+        qx: float,
+        qy: float,
+        t_s: float,
+        dev_m: float,
+        wall_sensor: float,
+    ) -> _Ending | None:
+        """Returns how the run ends at this tick's state, checked in order, or None."""
+        path = progress.path
+        gx, gy = path.xs[-1] - x_m, path.ys[-1] - y_m
+        if (
+            gx * gx + gy * gy < self.goal_radius2_m2
+            and progress.hint >= len(progress.s_m) - 1 - self.goal_band
+        ):
+            return _Ending("reached_goal", "")
+        if wall_sensor > 0.0:
+            return _Ending("wall_contact", "wall contact")
+        if 1.0 - 2.0 * (qx * qx + qy * qy) < self.cos_flip:  # body up-axis vs vertical
+            return _Ending("flipped", "flipped")
+        if dev_m > self.abort_deviation_m:
+            limit = self.abort_deviation_m
+            return _Ending("deviation", f"deviation {dev_m:.2f} m beyond abort limit {limit:.2f} m")
+        if t_s > self.timeout_s:
+            return _Ending("timed_out", "timeout")
+        return None
+
+    def after_command(
+        self, halted: str | None, speed_mps: float, ticks_since_progress: int
+    ) -> _Ending | None:
+        """Returns how the run ends once the controller has answered, or None."""
+        if halted is not None:
+            if abs(speed_mps) < 0.05:
+                return _Ending("halted", f"halted: {halted}")
+        elif ticks_since_progress > self.stall_ticks:
+            return _Ending("stalled", "stalled (no progress)")
+        return None
+
+
 class Simulation:
     """A course with the vehicle in MuJoCo, and the closed control loop around it."""
 
@@ -139,7 +273,6 @@ class Simulation:
         self._qvel_root = self.data.qvel[root.dofadr[0] : root.dofadr[0] + 6]
         self._wheel_dofs = [m.joint(f"{w}_axle").dofadr[0] for w in WHEEL_NAMES]
         self._wall_adr = int(m.sensor("wall_contact").adr[0])
-        self._left_right = [n.endswith("left") for n in WHEEL_NAMES]
 
     # --- named read-outs -------------------------------------------------------------------
     def pose(self) -> tuple[float, float, float, float]:
@@ -192,142 +325,100 @@ class Simulation:
 
     def run(self, controller: Controller, initial_speed_mps: float = 0.0) -> RunResult:
         """Runs `controller` from the start until goal, abort or timeout."""
-        m, d, loop = self.model, self.data, self.loop
         self.reset(initial_speed_mps)
         controller.reset(self.course, self.paths)
-        delta = self.course.deviation_m
-        abort_dev = delta + loop.abort_deviation_extra_m
-        dt_ctrl = self.nstep * m.opt.timestep
-        timeout = loop.timeout_for(max(p.length_m for p in self.paths))
-        stall_ticks = max(1, round(loop.stall_window_s / dt_ctrl))
-        stall_min = loop.stall_min_progress_m
-        goal_r2 = loop.goal_radius_m**2
-        goal_band = round(2 * loop.goal_radius_m / loop.path_spacing_m)
-        cos_flip = math.cos(loop.flip_tilt_rad)
-        # Body-frame wheel mapping: (v, omega) -> wheel rad/s, with the vehicle's limits.
-        inv_r = 1.0 / self.vehicle.wheel_radius_m
-        half_track = 0.5 * self.vehicle.effective_track_m
-        v_lim = self.vehicle.top_speed_mps
-        w_lim = self.vehicle.yaw_rate_limit_radps
-        ctrl = d.ctrl
-        qpos, qvel = self._qpos_root, self._qvel_root
-        sensordata, wall_adr = d.sensordata, self._wall_adr
-        nstep = self.nstep
-        step = mujoco.mj_step
-        active = controller.active_path
-        path = self.paths[active]
-        s_m = path.s_m.tolist()
-        hint = 0
-        max_dev = 0.0
-        wall = flipped = stalled = timed_out = reached = halted = False
-        replans = 0
-        best_progress, best_tick = 0.0, 0
-        rec = loop.record_traces
-        keys = (
-            "time_s",
-            "x_m",
-            "y_m",
-            "z_m",
-            "yaw_rad",
-            "speed_mps",
-            "cmd_speed_mps",
-            "cmd_yaw_rate_radps",
-            "deviation_m",
-            "progress_m",
-            "path",
-        )
-        rows: list[tuple[float, ...]] = []
-        reason = ""
-        tick = 0
+        progress = _Progress(self.paths, controller.active_path, self.loop.stall_min_progress_m)
+        limits = self._limits()
         t0 = time.perf_counter()
+        ending, ticks, rows = self._drive(controller, limits, progress)
+        wall_time = time.perf_counter() - t0
+        traces = {}
+        if self.loop.record_traces:
+            cols = np.asarray(rows, dtype=float).reshape(-1, len(TRACE_KEYS))
+            traces = {k: cols[:, i] for i, k in enumerate(TRACE_KEYS)}
+        info: dict[str, Any] = {}
+        if hasattr(controller, "decision_trace"):  # an explainable controller's decisions
+            info["decisions"] = controller.decision_trace()
+        delta = self.course.deviation_m
+        return RunResult(
+            reached_goal=ending.kind == "reached_goal",
+            max_deviation_m=progress.max_dev,
+            deviation_violation=progress.max_dev > delta,
+            flipped=ending.kind == "flipped",
+            stalled=ending.kind == "stalled",
+            wall_contact=ending.kind == "wall_contact",
+            timed_out=ending.kind == "timed_out",
+            halted=ending.kind == "halted",
+            time_s=float(self.data.time),
+            sim_steps=ticks * self.nstep,
+            timestep_s=float(self.model.opt.timestep),
+            wall_time_s=wall_time,
+            deviation_m=delta,
+            path_taken=self.course.paths[progress.active].name,
+            replans=progress.replans,
+            abort_reason=ending.reason,
+            traces=traces,
+            info=info,
+        )
+
+    def _limits(self) -> _Limits:
+        """Returns this run's verdict thresholds and wheel mapping."""
+        loop, vehicle = self.loop, self.vehicle
+        dt_ctrl = self.nstep * self.model.opt.timestep
+        return _Limits(
+            abort_deviation_m=self.course.deviation_m + loop.abort_deviation_extra_m,
+            timeout_s=loop.timeout_for(max(p.length_m for p in self.paths)),
+            stall_ticks=max(1, round(loop.stall_window_s / dt_ctrl)),
+            goal_radius2_m2=loop.goal_radius_m**2,
+            goal_band=round(2 * loop.goal_radius_m / loop.path_spacing_m),
+            cos_flip=math.cos(loop.flip_tilt_rad),
+            inv_wheel_radius_1pm=1.0 / vehicle.wheel_radius_m,
+            half_track_m=0.5 * vehicle.effective_track_m,
+            top_speed_mps=vehicle.top_speed_mps,
+            yaw_rate_limit_radps=vehicle.yaw_rate_limit_radps,
+        )
+
+    def _drive(
+        self, controller: Controller, lim: _Limits, progress: _Progress
+    ) -> tuple[_Ending, int, list[tuple[float, ...]]]:
+        """Steps the closed loop until a verdict; returns it, the ticks run and the trace rows.
+
+        The hot loop: state in locals and plain floats, the physics stepped in C between ticks.
+        """
+        m, d, nstep, step = self.model, self.data, self.nstep, mujoco.mj_step
+        ctrl, qpos, qvel = d.ctrl, self._qpos_root, self._qvel_root
+        sensordata, wall_adr = d.sensordata, self._wall_adr
+        inv_r, half_track = lim.inv_wheel_radius_1pm, lim.half_track_m
+        v_lim, w_lim = lim.top_speed_mps, lim.yaw_rate_limit_radps
+        rec = self.loop.record_traces
+        rows: list[tuple[float, ...]] = []
+        tick = 0
         while True:
             t = d.time
             x, y, z, qw, qx, qy, qz = qpos.tolist()
             yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-            if controller.active_path != active:
-                active = controller.active_path
-                path = self.paths[active]
-                s_m = path.s_m.tolist()
-                replans += 1
-                hint = -1
-                best_progress, best_tick = -math.inf, tick
-            # A cheap local walk every tick; the full window (hairpins) every 10th tick.
-            hint = path.nearest_index(x, y, hint) if tick % 10 == 0 else path.walk(x, y, hint)
-            dev = path.distance_m(x, y, hint)
-            if dev > max_dev:
-                max_dev = dev
-            progress = s_m[hint]
-            if progress > best_progress + stall_min:
-                best_progress, best_tick = progress, tick
-            gx, gy = path.xs[-1] - x, path.ys[-1] - y
-            if gx * gx + gy * gy < goal_r2 and hint >= len(s_m) - 1 - goal_band:
-                reached = True
-                break
-            if sensordata[wall_adr] > 0.0:
-                wall = True
-                reason = "wall contact"
-                break
-            if 1.0 - 2.0 * (qx * qx + qy * qy) < cos_flip:  # body up-axis vs vertical
-                flipped = True
-                reason = "flipped"
-                break
-            if dev > abort_dev:
-                reason = f"deviation {dev:.2f} m beyond abort limit {abort_dev:.2f} m"
-                break
-            if t > timeout:
-                timed_out = True
-                reason = "timeout"
-                break
+            if controller.active_path != progress.active:
+                progress.switch(controller.active_path, tick)
+            dev, along = progress.observe(x, y, tick)
+            ending = lim.before_command(progress, x, y, qx, qy, t, dev, sensordata[wall_adr])
+            if ending is not None:
+                return ending, tick, rows
             vx, vy, vz = qvel[:3].tolist()
             speed = (
                 vx * (1.0 - 2.0 * (qy * qy + qz * qz))
                 + vy * 2.0 * (qx * qy + qw * qz)
                 + vz * 2.0 * (qx * qz - qw * qy)
             )
-            v_cmd, w_cmd = controller(Observation(t, x, y, z, yaw, speed, hint, dev))
-            if controller.halted is not None:
-                if abs(speed) < 0.05:
-                    halted = True
-                    reason = f"halted: {controller.halted}"
-                    break
-            elif tick - best_tick > stall_ticks:
-                stalled = True
-                reason = "stalled (no progress)"
-                break
+            v_cmd, w_cmd = controller(Observation(t, x, y, z, yaw, speed, progress.hint, dev))
+            ending = lim.after_command(controller.halted, speed, tick - progress.best_tick)
+            if ending is not None:
+                return ending, tick, rows
             # Section III-A: v_L,R = v -/+ omega W / 2, over the wheel radius, within limits.
             v = v_lim if v_cmd > v_lim else (-v_lim if v_cmd < -v_lim else v_cmd)
             w = w_lim if w_cmd > w_lim else (-w_lim if w_cmd < -w_lim else w_cmd)
             wl, wr = (v - half_track * w) * inv_r, (v + half_track * w) * inv_r
             ctrl[:] = (wl, wr, wl, wr)  # WHEEL_NAMES order: FL, FR, RL, RR
             if rec:
-                rows.append((t, x, y, z, yaw, speed, v_cmd, w_cmd, dev, progress, active))
+                rows.append((t, x, y, z, yaw, speed, v_cmd, w_cmd, dev, along, progress.active))
             step(m, d, nstep)
             tick += 1
-        wall_time = time.perf_counter() - t0
-        traces = {}
-        if rec:
-            cols = np.asarray(rows, dtype=float).reshape(-1, len(keys))
-            traces = {k: cols[:, i] for i, k in enumerate(keys)}
-        info: dict[str, Any] = {}
-        if hasattr(controller, "decision_trace"):  # an explainable controller's decisions
-            info["decisions"] = controller.decision_trace()
-        return RunResult(
-            reached_goal=reached,
-            max_deviation_m=max_dev,
-            deviation_violation=max_dev > delta,
-            flipped=flipped,
-            stalled=stalled,
-            wall_contact=wall,
-            timed_out=timed_out,
-            halted=halted,
-            time_s=float(d.time),
-            sim_steps=tick * nstep,
-            timestep_s=float(m.opt.timestep),
-            wall_time_s=wall_time,
-            deviation_m=delta,
-            path_taken=self.course.paths[active].name,
-            replans=replans,
-            abort_reason=reason,
-            traces=traces,
-            info=info,
-        )

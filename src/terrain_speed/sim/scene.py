@@ -18,7 +18,8 @@ from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
 from terrain_speed.vehicle.jackal import VehicleParams, add_vehicle
-from terrain_speed.world.course import Course, ground_pieces
+from terrain_speed.world.course import Course
+from terrain_speed.world.ground import ground_pieces
 
 GROUND_PRIORITY = 1
 BASE_DEPTH_M = 0.05  # raised ground and ramps extend this far below the floor
@@ -147,8 +148,8 @@ def _add_floor(
 
 
 def _add_raised_ground(spec: mujoco.MjSpec, course: Course, physics: PhysicsParams) -> None:
-    """Adds every ramp and plateau piece (course.ground_pieces) as a convex ground mesh."""
-    for piece in ground_pieces(course):
+    """Adds every ramp and plateau piece (`ground.ground_pieces`) as a convex ground mesh."""
+    for piece in ground_pieces(course.paths, course.deviation_m):
         fp = piece.footprint_m
         top = piece.height_at(fp[:, 0], fp[:, 1])
         verts = [[x, y, z] for (x, y), z in zip(fp.tolist(), top.tolist(), strict=True)]

@@ -21,10 +21,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
-import hashlib
-import json
 import multiprocessing
-import os
 import statistics
 import traceback
 from collections.abc import Callable, Iterator
@@ -34,15 +31,17 @@ from typing import Any
 import numpy as np
 from shapely.geometry import Polygon
 
-from terrain_speed.artifacts import ProblemError, code_sha256, directory_sha256, write_atomic
+from terrain_speed.artifacts import ProblemError, code_sha256, directory_sha256
 from terrain_speed.artifacts import sha256_file as file_sha256
 from terrain_speed.control.baselines import ConstantSpeed
 from terrain_speed.control.controller import Controller
 from terrain_speed.sim.loop import RunResult, Simulation
 from terrain_speed.studies.best_constant import best_safe_constant_speed
+from terrain_speed.studies.campaign_store import append_record, read_store, seal, write_json_atomic
 from terrain_speed.studies.course_gen import verify_manifest
 from terrain_speed.studies.faults import apply_faults, parse_faults
-from terrain_speed.world.course import Course, CourseError, load_course
+from terrain_speed.world.course import Course, load_course
+from terrain_speed.world.course_schema import CourseError
 
 PLANNERS = ("adaptive", "constant", "curvature")
 EXECUTORS = ("local", "ray")
@@ -106,19 +105,12 @@ _MODELS_CACHE: dict[str | None, Any] = {}
 def load_models(models_dir: str | None) -> Any:
     """Returns the learned speed models (loaded once per process)."""
     if models_dir not in _MODELS_CACHE:
-        try:
-            from terrain_speed.learning.speed_models import (
-                LearnedSpeedModels,  # learning layer: lazy
-            )
-        except ImportError as err:
-            raise CampaignError(f"--planner: adaptive needs the speed models ({err})") from None
+        from terrain_speed.learning.speed_models import LearnedSpeedModels, ModelFileError
+
         try:
             models = LearnedSpeedModels.load(Path(models_dir) if models_dir is not None else None)
-        except Exception as err:  # ModelFileError: one line per problem, file named
-            problems = getattr(err, "problems", None)
-            if problems:
-                raise CampaignError(list(problems)) from None
-            raise
+        except ModelFileError as err:  # one line per problem, file named
+            raise CampaignError(err.problems) from None
         _MODELS_CACHE[models_dir] = models
     return _MODELS_CACHE[models_dir]
 
@@ -189,19 +181,6 @@ def untraversable_entry(course: Course, result: RunResult) -> str:
 
 
 # --- one course ----------------------------------------------------------------------------
-def _seal(record: dict[str, Any]) -> dict[str, Any]:
-    body = json.dumps(record, sort_keys=True)
-    return {**record, "record_sha256": hashlib.sha256(body.encode()).hexdigest()}
-
-
-def _intact(record: Any) -> bool:
-    if not isinstance(record, dict) or "record_sha256" not in record:
-        return False
-    body = {k: v for k, v in record.items() if k != "record_sha256"}
-    digest = hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
-    return digest == record["record_sha256"]
-
-
 def run_planner_on(path: Path, choice: PlannerChoice) -> dict[str, Any]:
     """Returns the campaign record of one planner run on the course file `path`."""
     record: dict[str, Any] = {
@@ -231,7 +210,7 @@ def run_planner_on(path: Path, choice: PlannerChoice) -> dict[str, Any]:
     except Exception as err:  # a run that raises is a recorded failure, not a lost campaign
         record["error"] = f"{type(err).__name__}: {err}"
         record["traceback_tail"] = traceback.format_exc().strip().splitlines()[-3:]
-    return _seal(record)
+    return seal(record)
 
 
 def _best_constant(course: Course) -> tuple[float | None, float | None, list[list[Any]]]:
@@ -254,7 +233,7 @@ def best_constant_on(path: Path) -> dict[str, Any]:
         record.update(speed_mps=speed, time_s=time_s, tried=tried)
     except Exception as err:
         record["error"] = f"{type(err).__name__}: {err}"
-    return _seal(record)
+    return seal(record)
 
 
 def _course_task(
@@ -264,50 +243,6 @@ def _course_task(
     run = run_planner_on(p, choice) if need_run else None
     best = best_constant_on(p) if need_best else None
     return run, best
-
-
-# --- the store -----------------------------------------------------------------------------
-def read_store(path: Path) -> tuple[dict[str, dict[str, Any]], list[str]]:
-    """Returns the latest intact record per course of a JSONL store, and one warning a bad line."""
-    records: dict[str, dict[str, Any]] = {}
-    warnings: list[str] = []
-    if not path.exists():
-        return records, warnings
-    for n, line in enumerate(path.read_text().splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            record = json.loads(line)
-        except json.JSONDecodeError:
-            record = None
-        if not _intact(record):
-            warnings.append(f"{path}: line {n}: corrupt or truncated record; its course reruns")
-            continue
-        records[record["course"]] = record
-    return records, warnings
-
-
-def append_record(path: Path, record: dict[str, Any]) -> None:
-    """Appends one JSON line and fsyncs it (a crash loses at most the line being written)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    line = json.dumps(record, sort_keys=True) + "\n"
-    with open(path, "a") as f:
-        # A previous crash may have left a partial line: start on a fresh one.
-        if f.tell() > 0:
-            with open(path, "rb") as r:
-                r.seek(-1, os.SEEK_END)
-                if r.read(1) != b"\n":
-                    line = "\n" + line
-        f.write(line)
-        f.flush()
-        os.fsync(f.fileno())
-
-
-def write_json_atomic(path: Path, obj: dict[str, Any]) -> None:
-    """Writes `obj` with its sha256 (of the sorted JSON without it) via a temp file."""
-    body = json.dumps(obj, sort_keys=True)
-    sealed = {**obj, "sha256": hashlib.sha256(body.encode()).hexdigest()}
-    write_atomic(path, json.dumps(sealed, indent=2, sort_keys=True))
 
 
 # --- the campaign --------------------------------------------------------------------------
@@ -386,8 +321,11 @@ class CampaignSettings:
     best_constant: bool = True
 
 
+Task = tuple[str, PlannerChoice, bool, bool]  # (course file, choice, need_run, need_best)
+
+
 def _run_tasks(
-    tasks: list[tuple[str, PlannerChoice, bool, bool]], settings: CampaignSettings
+    tasks: list[Task], settings: CampaignSettings
 ) -> Iterator[tuple[dict[str, Any] | None, dict[str, Any] | None]]:
     """Yields each task's records as it finishes, on the chosen executor."""
     if settings.executor == "ray":
@@ -428,14 +366,8 @@ class CampaignOutcome:
     store: Path
 
 
-def run_campaign(
-    course_dir: str | Path,
-    choice: PlannerChoice,
-    settings: CampaignSettings | None = None,
-    on_record: Callable[[dict[str, Any]], None] | None = None,
-) -> CampaignOutcome:
-    """Runs `choice` on every course of `course_dir` not done yet, and summarises them all."""
-    settings = settings or CampaignSettings()
+def _check_settings(choice: PlannerChoice, settings: CampaignSettings) -> None:
+    """Raises CampaignError with one line per setting that cannot work."""
     problems = choice.problems()
     if settings.executor not in EXECUTORS:
         problems.append(f"--executor: {settings.executor!r} is not one of {', '.join(EXECUTORS)}")
@@ -443,16 +375,18 @@ def run_campaign(
         problems.append(f"--workers: {settings.workers} is outside [1, 256]")
     if problems:
         raise CampaignError(problems)
-    d = Path(course_dir)
-    files = check_courses(d)
-    store = d / STORE_DIR
-    label = choice.label()
-    run_path, best_path = store / f"{label}.jsonl", store / BEST_FILE
-    done, warnings = read_store(run_path)
-    best, best_warnings = read_store(best_path)
-    warnings += best_warnings
-    digests = {f.name: file_sha256(f) for f in files}
 
+
+def _tasks(
+    files: list[Path],
+    choice: PlannerChoice,
+    settings: CampaignSettings,
+    done: dict[str, dict[str, Any]],
+    best: dict[str, dict[str, Any]],
+) -> tuple[list[Task], list[str]]:
+    """Returns what each course still needs (a run, a best constant) and one warning per kind
+    of record found from other code or models."""
+    digests = {f.name: file_sha256(f) for f in files}
     models = models_sha256(choice)
     code = {"runs": code_sha256(), "best constants": code_sha256(BEST_CONSTANT_CODE)}
     stale: dict[str, int] = {"runs": 0, "best constants": 0}
@@ -473,9 +407,30 @@ def run_campaign(
         need_best = settings.best_constant and not fresh(best, f.name, "best constants")
         if need_run or need_best:
             tasks.append((str(f), choice, need_run, need_best))
-    for kind, n in stale.items():
-        if n:
-            warnings.append(f"{n} {kind} recorded by other code or models: run again")
+    warnings = [
+        f"{n} {kind} recorded by other code or models: run again" for kind, n in stale.items() if n
+    ]
+    return tasks, warnings
+
+
+def run_campaign(
+    course_dir: str | Path,
+    choice: PlannerChoice,
+    settings: CampaignSettings | None = None,
+    on_record: Callable[[dict[str, Any]], None] | None = None,
+) -> CampaignOutcome:
+    """Runs `choice` on every course of `course_dir` not done yet, and summarises them all."""
+    settings = settings or CampaignSettings()
+    _check_settings(choice, settings)
+    d = Path(course_dir)
+    files = check_courses(d)
+    store = d / STORE_DIR
+    label = choice.label()
+    run_path, best_path = store / f"{label}.jsonl", store / BEST_FILE
+    done, warnings = read_store(run_path)
+    best, best_warnings = read_store(best_path)
+    tasks, stale_warnings = _tasks(files, choice, settings, done, best)
+    warnings += best_warnings + stale_warnings
     ran = 0
     for run, best_record in _run_tasks(tasks, settings):
         if best_record is not None:

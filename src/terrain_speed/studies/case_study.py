@@ -13,10 +13,11 @@ import dataclasses
 import hashlib
 import importlib.resources
 import json
-import pickle
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 import terrain_speed
 from terrain_speed.artifacts import code_sha256, sha256_bytes, write_atomic
@@ -28,7 +29,8 @@ from terrain_speed.sim.loop import LoopParams, RunResult, Simulation
 from terrain_speed.sim.scene import PhysicsParams
 from terrain_speed.studies.best_constant import best_safe_constant_speed
 from terrain_speed.vehicle.jackal import VehicleParams
-from terrain_speed.world.course import Course, build_course, load_course, parse_course
+from terrain_speed.world.course import Course, build_course, load_course
+from terrain_speed.world.course_schema import parse_course
 
 MUS = (1.0, 0.5, 0.09, 0.05, 0.009)  # section VI: the flat data's frictions
 # best_constant: the fastest safe constant speed over every path (the planner's choice of
@@ -212,6 +214,52 @@ def cell_key(course: Course, variant: str, mu: float, planner: str, models: str)
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
 
+# The cache stores what the report reads of a run: its outcome, its traces (figures) and the
+# decisions that Fig. 11 draws; JSON, so that reading a cache folder runs no code.
+CACHE_FORMAT = 1
+_CACHED_DECISIONS = ("time_s", "theta_rad")
+_RESULT_FIELDS = tuple(
+    f.name for f in dataclasses.fields(RunResult) if f.name not in ("traces", "info")
+)
+
+
+def _jsonable(o: Any) -> Any:
+    if hasattr(o, "tolist"):  # numpy arrays and scalars
+        return o.tolist()
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def cell_json(cell: Cell) -> bytes:
+    """Returns a cell as the JSON the cache stores: its row and what the report needs of it."""
+    result: dict[str, Any] | None = None
+    if cell.result is not None:
+        r = cell.result
+        result = {name: getattr(r, name) for name in _RESULT_FIELDS}
+        result["traces"] = {k: np.asarray(v, dtype=float) for k, v in r.traces.items()}
+        decisions = r.info.get("decisions")
+        if decisions is not None:
+            result["decisions"] = {k: decisions[k] for k in _CACHED_DECISIONS}
+    body = {"format": CACHE_FORMAT, "row": cell.row, "result": result}
+    return json.dumps(body, default=_jsonable).encode()
+
+
+def cell_from_json(data: bytes) -> Cell:
+    """Returns the cell `cell_json` stored; raises ValueError, KeyError, TypeError or
+    AttributeError where the data is not such a cell."""
+    body = json.loads(data)
+    if body["format"] != CACHE_FORMAT:
+        raise ValueError(f"cache format {body['format']!r}, not {CACHE_FORMAT}")
+    stored = body["result"]
+    if stored is None:
+        return Cell(dict(body["row"]), None)
+    info: dict[str, Any] = {}
+    if "decisions" in stored:
+        info["decisions"] = {k: np.asarray(stored["decisions"][k]) for k in _CACHED_DECISIONS}
+    traces = {k: np.asarray(v, dtype=float) for k, v in stored["traces"].items()}
+    result = RunResult(**{name: stored[name] for name in _RESULT_FIELDS}, traces=traces, info=info)
+    return Cell(dict(body["row"]), result)
+
+
 def _cached(path: Path) -> Cell | None:
     """Returns the cell stored at `path` if its sha256 sidecar matches, else None."""
     side = path.with_name(path.name + ".sha256")
@@ -220,12 +268,14 @@ def _cached(path: Path) -> Cell | None:
     data = path.read_bytes()
     if hashlib.sha256(data).hexdigest() != side.read_text().strip():
         return None  # corrupt or truncated: recompute, never use it
-    cell = pickle.loads(data)
-    return cell if isinstance(cell, Cell) else None
+    try:
+        return cell_from_json(data)
+    except (ValueError, KeyError, TypeError, AttributeError):
+        return None  # not a cell this code stores: recompute
 
 
 def _store(path: Path, cell: Cell) -> None:
-    data = pickle.dumps(cell)
+    data = cell_json(cell)
     write_atomic(path, data)
     write_atomic(path.with_name(path.name + ".sha256"), sha256_bytes(data))
 
@@ -254,7 +304,7 @@ def run_case_study(
                 cell = None
                 if cache_dir is not None:
                     key = cell_key(base, name, mu, planner, models_id)
-                    path = Path(cache_dir) / f"{key[:24]}.pkl"
+                    path = Path(cache_dir) / f"{key[:24]}.json"
                     cell = _cached(path)
                 if cell is None:
                     cell = run_cell(base, VARIANTS[name], mu, planner, models)

@@ -37,7 +37,8 @@ import numpy as np
 
 from terrain_speed.control.controller import Controller, Observation
 from terrain_speed.sim.loop import Simulation
-from terrain_speed.world.course import MU_MAX, MU_MIN, Course, build_course, parse_course
+from terrain_speed.world.course import Course, build_course
+from terrain_speed.world.course_schema import MU_MAX, MU_MIN, parse_course
 from terrain_speed.world.geometry import ResampledPath
 
 # kind -> (lowest LEVEL, highest LEVEL, what LEVEL is)

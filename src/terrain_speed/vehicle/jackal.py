@@ -11,11 +11,13 @@ import dataclasses
 import hashlib
 import json
 import math
+from typing import Any
 
 import mujoco
 import numpy as np
 
 WHEEL_NAMES = ("front_left", "front_right", "rear_left", "rear_right")
+TYRE_SHAPE = "sphere"  # the tyres' collision shape (see `_add_wheel`)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -53,11 +55,16 @@ class VehicleParams:
     # Motor rotor inertia reflected through the gearbox (J_rotor * ratio^2): a small brushed
     # DC motor (~1e-5 kg m^2) behind a ~78:1 gearbox gives ~0.06 kg m^2 at the wheel.
     wheel_armature_kgm2: float = 0.06
-    tyre_shape: str = "sphere"  # collision shape of a tyre: "sphere" or "cylinder"
+
+    def description(self) -> dict[str, Any]:
+        """Returns the vehicle's physical description: these parameters and the tyre shape."""
+        # The tyre's collision shape (a sphere, `add_vehicle`) was once a field; it stays in the
+        # description so that the hashes recorded in data sets and model files still match.
+        return {**dataclasses.asdict(self), "tyre_shape": TYRE_SHAPE}
 
     def hash(self) -> str:
         """Returns a short, stable hash of these parameters (for data and model provenance)."""
-        payload = json.dumps(dataclasses.asdict(self), sort_keys=True).encode()
+        payload = json.dumps(self.description(), sort_keys=True).encode()
         return hashlib.sha256(payload).hexdigest()[:16]
 
     @property
@@ -103,7 +110,19 @@ def add_vehicle(
     `pos_m` is the ground point under the vehicle's centre, `yaw_rad` its heading and
     `pitch_rad` a nose-up tilt (to start on a slope).
     """
-    p = params
+    chassis = _add_chassis(spec, params, pos_m, yaw_rad, pitch_rad)
+    for name in WHEEL_NAMES:
+        _add_wheel(spec, chassis, name, params)
+
+
+def _add_chassis(
+    spec: mujoco.MjSpec,
+    p: VehicleParams,
+    pos_m: tuple[float, float, float],
+    yaw_rad: float,
+    pitch_rad: float,
+) -> mujoco.MjsBody:
+    """Adds the free-floating chassis: its collision box, mass, inertia and IMU site."""
     bottom = p.chassis_bottom_clearance_m
     # The chassis frame origin sits at the axle height above the ground point.
     chassis = spec.worldbody.add_body(name="chassis")
@@ -130,44 +149,46 @@ def add_vehicle(
     chassis.ipos = [0.0, 0.0, bottom + p.chassis_com_above_bottom_m - p.axle_height_m]
     chassis.inertia = list(p.chassis_inertia_kgm2)
     chassis.add_site(name="imu", pos=[0.0, 0.0, 0.0], size=[0.01, 0.01, 0.01])
+    return chassis
 
+
+def _add_wheel(spec: mujoco.MjSpec, chassis: mujoco.MjsBody, name: str, p: VehicleParams) -> None:
+    """Adds wheel `name` (one of WHEEL_NAMES): its axle, tyre, rim and velocity servo."""
     r = p.wheel_radius_m
-    for name in WHEEL_NAMES:
-        x = 0.5 * p.wheelbase_m * (1 if name.startswith("front") else -1)
-        y = 0.5 * p.track_m * (1 if name.endswith("left") else -1)
-        wheel = chassis.add_body(name=f"{name}_wheel", pos=[x, y, 0.0])
-        wheel.add_joint(
-            name=f"{name}_axle",
-            type=mujoco.mjtJoint.mjJNT_HINGE,
-            axis=[0.0, 1.0, 0.0],
-            damping=p.wheel_damping_nms,
-            armature=p.wheel_armature_kgm2,
-        )
-        # Collision: a sphere of the wheel radius gives one well-defined contact point per
-        # wheel, robust on ramp edges and zone borders (a tyre's contact patch is small).
-        cyl = p.tyre_shape == "cylinder"
-        wheel.add_geom(
-            name=f"{name}_tyre",
-            type=mujoco.mjtGeom.mjGEOM_CYLINDER if cyl else mujoco.mjtGeom.mjGEOM_SPHERE,
-            size=[r, 0.5 * p.wheel_width_m, 0.0] if cyl else [r, 0.0, 0.0],
-            quat=[math.sqrt(0.5), math.sqrt(0.5), 0.0, 0.0],
-            mass=0.0,
-            condim=3,
-            rgba=[0.1, 0.1, 0.1, 0.0],
-        )
-        # The real cylinder: carries the wheel's mass and inertia, takes no contacts.
-        wheel.add_geom(
-            name=f"{name}_rim",
-            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-            size=[r, 0.5 * p.wheel_width_m, 0.0],
-            quat=[math.sqrt(0.5), math.sqrt(0.5), 0.0, 0.0],
-            mass=p.wheel_mass_kg,
-            contype=0,
-            conaffinity=0,
-            rgba=[0.15, 0.15, 0.15, 1.0],
-        )
-        act = spec.add_actuator(name=f"{name}_motor", target=f"{name}_axle")
-        act.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        act.set_to_velocity(kv=p.wheel_velocity_gain_nms)
-        act.forcelimited = True
-        act.forcerange = [-p.wheel_torque_limit_nm, p.wheel_torque_limit_nm]
+    x = 0.5 * p.wheelbase_m * (1 if name.startswith("front") else -1)
+    y = 0.5 * p.track_m * (1 if name.endswith("left") else -1)
+    wheel = chassis.add_body(name=f"{name}_wheel", pos=[x, y, 0.0])
+    wheel.add_joint(
+        name=f"{name}_axle",
+        type=mujoco.mjtJoint.mjJNT_HINGE,
+        axis=[0.0, 1.0, 0.0],
+        damping=p.wheel_damping_nms,
+        armature=p.wheel_armature_kgm2,
+    )
+    # Collision: a sphere of the wheel radius (TYRE_SHAPE) gives one well-defined contact point
+    # per wheel, robust on ramp edges and zone borders (a tyre's contact patch is small).
+    wheel.add_geom(
+        name=f"{name}_tyre",
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[r, 0.0, 0.0],
+        quat=[math.sqrt(0.5), math.sqrt(0.5), 0.0, 0.0],
+        mass=0.0,
+        condim=3,
+        rgba=[0.1, 0.1, 0.1, 0.0],
+    )
+    # The real cylinder: carries the wheel's mass and inertia, takes no contacts.
+    wheel.add_geom(
+        name=f"{name}_rim",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[r, 0.5 * p.wheel_width_m, 0.0],
+        quat=[math.sqrt(0.5), math.sqrt(0.5), 0.0, 0.0],
+        mass=p.wheel_mass_kg,
+        contype=0,
+        conaffinity=0,
+        rgba=[0.15, 0.15, 0.15, 1.0],
+    )
+    act = spec.add_actuator(name=f"{name}_motor", target=f"{name}_axle")
+    act.trntype = mujoco.mjtTrn.mjTRN_JOINT
+    act.set_to_velocity(kv=p.wheel_velocity_gain_nms)
+    act.forcelimited = True
+    act.forcerange = [-p.wheel_torque_limit_nm, p.wheel_torque_limit_nm]

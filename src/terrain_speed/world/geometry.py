@@ -1,4 +1,5 @@
-"""A path resampled at a fixed spacing, with fast local nearest-point queries.
+"""Polyline geometry: segment lengths, arcs, and a path resampled at a fixed spacing with
+fast local nearest-point queries.
 
 The control loop asks "where am I along the path and how far off it" every tick, so the
 queries search a small window around the last answer in plain Python floats (no numpy call
@@ -11,6 +12,12 @@ import dataclasses
 import math
 
 import numpy as np
+
+
+def segment_lengths(waypoints: np.ndarray | list[tuple[float, float]]) -> np.ndarray:
+    """Returns the lengths of a polyline's segments, (N, 2) points -> (N - 1,) metres."""
+    pts = np.asarray(waypoints, dtype=float)
+    return np.linalg.norm(np.diff(pts, axis=0), axis=1)
 
 
 def arc_points(

@@ -1,0 +1,42 @@
+"""The summary of one planner run on one course: what `terrain-speed run` reports.
+
+Its keys, in order, are the `run --json` contract: the course and its settings, the planner,
+every outcome metric by name (`RunResult.metrics`), the path taken, the replans, the mean
+speed, and the planner's events when it records decisions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from terrain_speed.sim.loop import RunResult
+from terrain_speed.studies.faults import Fault
+from terrain_speed.world.course import Course
+
+
+def run_summary(
+    course: Course,
+    planner_name: str,
+    speed_mps: float | None,
+    faults: Sequence[Fault],
+    result: RunResult,
+) -> dict[str, Any]:
+    """Returns the JSON-ready summary of `result`, a run of `planner_name` on `course`
+    (`speed_mps`: the constant planner's speed, else None) with `faults` injected."""
+    out: dict[str, Any] = {
+        "course": course.name,
+        "planner": planner_name,
+        "speed_mps": speed_mps,
+        "mu": course.spec.friction,
+        "delta_m": course.deviation_m,
+        "faults": [f.spec for f in faults],
+        **result.metrics(),
+        "path_taken": result.path_taken,
+        "replans": result.replans,
+        "mean_speed_mps": round(result.mean_speed_mps, 4),
+    }
+    decisions = result.info.get("decisions")
+    if decisions is not None:
+        out["events"] = decisions["events"]
+    return out

@@ -1,0 +1,143 @@
+"""Ramp judgement (`planning.ramps`): an empty band, a climb's minimum out of reach, and
+descents left faster than the turns, ramps or grip after them allow."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from fakes import (
+    AnalyticModels,
+    FastClimbModels,
+    NarrowBandModels,
+    SlowDescentModels,
+    course_of,
+    observation,
+    reset_planner,
+)
+
+from terrain_speed.planning import AdaptivePlanner
+from terrain_speed.world.course import build_course, parse_course
+
+
+def test_an_empty_climb_band_is_not_traversable_and_halts():
+    climb = {"at_m": 15.0, "length_m": 1.0, "angle_rad": 0.6}
+    course = course_of([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb]}])
+    planner = AdaptivePlanner(NarrowBandModels())
+    path = reset_planner(planner, course)[0]
+    v, _ = planner(observation(0.0, 0.0, 0.0, path))
+    assert v == 0.0 and planner.halted is not None
+    assert "empty safe band: uphill min 1.50 > uphill max 1.00" in planner.halted
+    judged = planner.decision_trace()["ramp_judgements"]["p/0"]
+    assert judged["traversable"] is False and judged["probability"] == 1.0
+
+
+def _first_judgement(models, course):  # type: ignore[no-untyped-def]
+    """Returns (planner, the judgement of path p's first ramp) after one tick from rest at 0."""
+    planner = AdaptivePlanner(models)
+    path = reset_planner(planner, course)[0]
+    planner(observation(0.0, 0.0, 0.0, path))
+    return planner, planner.decision_trace()["ramp_judgements"]["p/0"]
+
+
+def _descent_course(mu, down, waypoints, start_m, zones=()):  # type: ignore[no-untyped-def]
+    return build_course(
+        parse_course(
+            {
+                "name": "descent",
+                "friction": mu,
+                "deviation_m": 1.0,
+                "walls": False,
+                "start_elevation_m": start_m,
+                "paths": [{"name": "p", "waypoints": waypoints, "ramps": [down]}],
+                "zones": list(zones),
+            }
+        )
+    )
+
+
+def test_a_climb_whose_minimum_cannot_be_reached_in_the_room_left_is_refused():
+    # From rest, 3 m before the ramp: at the braking deceleration used as acceleration
+    # (mu 0.5: a = 0.7 g 0.5 = 3.4 m/s^2) the 3 - 1.5 m run-up reaches 3.2 m/s; on mu 0.1 (a =
+    # 0.69 m/s^2) only 1.4 m/s, short of the 1.8 m/s the climb needs.
+    climb = {"at_m": 3.0, "length_m": 1.0, "angle_rad": 0.05}
+    for mu, refused in ((0.5, False), (0.1, True)):
+        course = course_of([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb]}], mu)
+        planner, judged = _first_judgement(FastClimbModels(), course)
+        assert judged["traversable"] is (not refused), judged["reason"]
+        if refused:
+            assert "from 0.00 m/s the 3.0 m left reach only" in judged["reason"]
+            assert planner.halted is not None
+
+
+@pytest.mark.parametrize(
+    ("mu", "ramp_mu", "angle", "length", "refused"),
+    [
+        (1.0, None, -0.6, 3.0, ""),  # friction holds the vehicle: it leaves at the downhill bound
+        # Slides: sqrt(0.5^2 + 2 g 1.5 (0.64 - 0.15)) = 3.8 m/s > 2, onto the ramp's own mu
+        # and straight ground, as the ramp trials ran out: what they vouch for.
+        (0.2, None, -0.7, 1.5, ""),
+        # The same slide from a mu 0.2 patch onto mu 0.78: more grip than any trial's run-out.
+        (0.78, 0.2, -0.7, 1.5, "more grip than the ramp's 0.2"),
+        (0.5, None, -0.6, 0.5, ""),  # slides a little: 1.6 m/s, and nothing but straight after
+    ],
+)
+def test_a_descent_left_faster_than_the_top_speed_needs_the_trials_run_out(
+    mu, ramp_mu, angle, length, refused
+):
+    down = {"at_m": 10.0, "length_m": length, "angle_rad": angle}
+    zones = []
+    if ramp_mu is not None:  # covers the ramp up to 5 cm before its end
+        x1 = 10.0 + length * math.cos(angle) - 0.05
+        zones = [{"friction": ramp_mu, "polygon": [[9.0, -3], [x1, -3], [x1, 3], [9.0, 3]]}]
+    course = _descent_course(mu, down, [[0, 0], [30, 0]], 3.0, zones)
+    _, judged = _first_judgement(AnalyticModels(), course)
+    assert judged["traversable"] is (not refused), judged["reason"]
+    if refused:
+        assert "slides off the descent at 3.8" in judged["reason"]
+        assert refused in judged["reason"]
+
+
+def test_a_descent_left_faster_than_the_top_speed_needs_room_before_the_next_ramp():
+    # Left at 3.8 m/s on mu 0.2 (see above), braking back to 2 m/s takes > 2 m: a climb 1 m
+    # after the descent is met faster than any flat trial drove; 20 m after, it is not.
+    down = {"at_m": 10.0, "length_m": 1.5, "angle_rad": -0.7}
+    end = 10.0 + 1.5 * math.cos(0.7)
+    for gap_m, refused in ((1.0, True), (20.0, False)):
+        climb = {"at_m": end + gap_m, "length_m": 0.5, "angle_rad": 0.05}
+        course = build_course(
+            parse_course(
+                {
+                    "name": "two ramps",
+                    "friction": 0.2,
+                    "deviation_m": 1.0,
+                    "walls": False,
+                    "start_elevation_m": 3.0,
+                    "paths": [
+                        {"name": "p", "waypoints": [[0, 0], [50, 0]], "ramps": [down, climb]}
+                    ],
+                }
+            )
+        )
+        _, judged = _first_judgement(AnalyticModels(), course)
+        assert judged["traversable"] is (not refused), judged["reason"]
+        if refused:
+            assert "of braking before ramp 1" in judged["reason"]
+
+
+def test_a_sliding_descent_before_a_sharp_turn_is_refused():
+    # 1 m at -0.3 rad on mu 0.2 is left at sqrt(0.5^2 + 2 g (0.296 - 0.191)) = 1.52 m/s: a
+    # 120 degree turn 1.5 m after it allows 0.7 m/s there (no room to brake); the same descent
+    # with straight ground after it is fine.
+    down = {"at_m": 10.0, "length_m": 1.0, "angle_rad": -0.3}
+    corner = 10.0 + math.cos(0.3) + 1.5
+    turn_back = [corner + 20.0 * math.cos(math.radians(120)), 20.0 * math.sin(math.radians(120))]
+    for waypoints, refused in (
+        ([[0, 0], [40, 0]], False),
+        ([[0, 0], [corner, 0], turn_back], True),
+    ):
+        course = _descent_course(0.2, down, waypoints, 1.0)
+        _, judged = _first_judgement(SlowDescentModels(), course)
+        assert judged["traversable"] is (not refused), judged["reason"]
+        if refused:
+            assert "descent exit needs 1.52 m/s" in judged["reason"]

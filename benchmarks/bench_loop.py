@@ -18,7 +18,7 @@ from replay import replay_steps_per_s
 
 from terrain_speed.control.baselines import ConstantSpeed
 from terrain_speed.sim.loop import LoopParams, Simulation
-from terrain_speed.trials.setups import FlatTrial
+from terrain_speed.trials import FlatTrial
 
 
 def rates(trial: FlatTrial) -> tuple[float, float]:

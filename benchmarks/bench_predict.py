@@ -65,15 +65,25 @@ def bench_predict() -> dict[str, float]:
         (float(rng.choice([0.05, 0.09, 0.2, 0.5, 1.0])), -float(rng.choice([0.3, 0.4, 0.5])), 2.0)
         for _ in range(997)
     ]
+
+    def by_name(fn: Callable[..., object], names: tuple[str, str, str]) -> Callable[..., object]:
+        return lambda a, b, c: fn(**dict(zip(names, (a, b, c), strict=True)))
+
+    bound = ("mu", "angle_rad", "length_m")
+    trav_names = ("length_m", "angle_rad", "mu")
     out = {
         "flat_max_speed": median_call_us(m.flat_max_speed, flat),
         "flat_feasible": median_call_us(m.flat_feasible, flat),
-        "downhill_max_speed (grid point)": median_call_us(m.downhill_max_speed, on_grid),
-        "uphill_min_speed": median_call_us(m.uphill_min_speed, ramp),
-        "uphill_max_speed": median_call_us(m.uphill_max_speed, ramp),
-        "ramp_traversable (climb)": median_call_us(m.ramp_traversable, trav),
-        "guarded: downhill_max_speed": median_call_us(m.downhill_max_speed, down),
-        "guarded: ramp_traversable (descent)": median_call_us(m.ramp_traversable, trav_down),
+        "downhill_max_speed (grid point)": median_call_us(
+            by_name(m.downhill_max_speed, bound), on_grid
+        ),
+        "uphill_min_speed": median_call_us(by_name(m.uphill_min_speed, bound), ramp),
+        "uphill_max_speed": median_call_us(by_name(m.uphill_max_speed, bound), ramp),
+        "ramp_traversable (climb)": median_call_us(by_name(m.ramp_traversable, trav_names), trav),
+        "guarded: downhill_max_speed": median_call_us(by_name(m.downhill_max_speed, bound), down),
+        "guarded: ramp_traversable (descent)": median_call_us(
+            by_name(m.ramp_traversable, trav_names), trav_down
+        ),
     }
     assert "jax" not in sys.modules, "the runtime imported jax"
     return out

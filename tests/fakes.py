@@ -56,17 +56,19 @@ class AnalyticModels:
         sharp = abs(turn_rad) >= math.radians(45.0)
         return 0.0 if sharp and delta_m < self.infeasible_below_delta_m else 1.0
 
-    def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
+    def ramp_traversable(self, *, length_m: float, angle_rad: float, mu: float) -> float:
         return 1.0 if angle_rad < 0 or mu >= 1.1 * math.tan(angle_rad) else 0.0
 
-    def downhill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def downhill_max_speed(
+        self, *, mu: float, angle_rad: float, length_m: float
+    ) -> SpeedPrediction:
         v = 0.5 if abs(angle_rad) > 0.5 else 2.0
         return SpeedPrediction(v, v, 0.0)
 
-    def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def uphill_min_speed(self, *, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         return SpeedPrediction(0.2, 0.2, 0.0)
 
-    def uphill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def uphill_max_speed(self, *, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         v = 1.5 if abs(angle_rad) > 0.5 else 2.0
         return SpeedPrediction(v, v, 0.0)
 
@@ -86,26 +88,28 @@ class SimpleModels(AnalyticModels):
         super().__init__()
         self.uphill_min_mps = uphill_min_mps
 
-    def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
+    def ramp_traversable(self, *, length_m: float, angle_rad: float, mu: float) -> float:
         return 1.0
 
-    def downhill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def downhill_max_speed(
+        self, *, mu: float, angle_rad: float, length_m: float
+    ) -> SpeedPrediction:
         return SpeedPrediction(2.0, 2.0, 0.0)
 
-    def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def uphill_min_speed(self, *, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         return SpeedPrediction(self.uphill_min_mps, self.uphill_min_mps, 0.0)
 
-    def uphill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def uphill_max_speed(self, *, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         return SpeedPrediction(2.0, 2.0, 0.0)
 
 
 class NarrowBandModels(AnalyticModels):
     """Climbs need at least 1.5 m/s but flip above 1.0 m/s: an empty safe band."""
 
-    def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def uphill_min_speed(self, *, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         return SpeedPrediction(1.5, 1.5, 0.0)
 
-    def uphill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def uphill_max_speed(self, *, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         return SpeedPrediction(1.0, 1.0, 0.0)
 
 
@@ -134,17 +138,19 @@ class SparseIceModels(AnalyticModels):
 class FastClimbModels(AnalyticModels):
     """Every climb needs at least 1.8 m/s (and may be taken up to 2.0)."""
 
-    def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def uphill_min_speed(self, *, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         return SpeedPrediction(1.8, 1.8, 0.0)
 
-    def uphill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def uphill_max_speed(self, *, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         return SpeedPrediction(2.0, 2.0, 0.0)
 
 
 class SlowDescentModels(AnalyticModels):
     """Every descent is taken at 0.5 m/s at most."""
 
-    def downhill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def downhill_max_speed(
+        self, *, mu: float, angle_rad: float, length_m: float
+    ) -> SpeedPrediction:
         return SpeedPrediction(0.5, 0.5, 0.0)
 
 
@@ -156,7 +162,7 @@ class FlakyRampModels(AnalyticModels):
         super().__init__()
         self.yes = yes
 
-    def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
+    def ramp_traversable(self, *, length_m: float, angle_rad: float, mu: float) -> float:
         self.yes -= 1
         return 1.0 if self.yes >= 0 else 0.0
 

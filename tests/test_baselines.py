@@ -16,7 +16,7 @@ from terrain_speed.control.baselines import (
 )
 from terrain_speed.sim.loop import Simulation
 from terrain_speed.studies.best_constant import best_safe_constant_speed
-from terrain_speed.trials.setups import FlatTrial
+from terrain_speed.trials import FlatTrial
 from terrain_speed.world.course import build_course, parse_course
 from terrain_speed.world.geometry import ResampledPath
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from terrain_speed.data.sweep import SWEEP_LOOP
-from terrain_speed.trials.setups import FlatTrial, RampTrial, run_trial
+from terrain_speed.trials import FlatTrial, RampTrial, run_trial
 
 GOLDEN = json.loads((Path(__file__).parent / "data" / "golden_trials.json").read_text())
 

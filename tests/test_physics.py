@@ -11,7 +11,7 @@ import math
 import pytest
 
 from terrain_speed.sim.loop import LoopParams
-from terrain_speed.trials.setups import (
+from terrain_speed.trials import (
     FlatTrial,
     RampTrial,
     StoppingTrial,

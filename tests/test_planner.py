@@ -97,7 +97,7 @@ def test_reaches_the_downhill_bound_at_the_ramp():
     result = Simulation(course).run(AdaptivePlanner(models))
     tr = result.traces
     assert result.success
-    bound = models.downhill_max_speed(1.0, -0.6, 1.0).value_mps
+    bound = models.downhill_max_speed(mu=1.0, angle_rad=-0.6, length_m=1.0).value_mps
     assert tr["speed_mps"][:200].max() > 1.9  # it was going fast before
     # When the front tyres reach the ramp edge (half the wheelbase plus a wheel radius ahead of
     # the centre, 0.23 m) the vehicle is at the bound; past it the nose tips and gravity

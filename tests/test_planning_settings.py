@@ -43,7 +43,7 @@ def test_route_cost_and_corner_rule_are_validated():
 
 # --- validation of every group -------------------------------------------------------------
 def _groups() -> list[Any]:
-    """Returns the default of every settings group of the planner (not pursuit's own)."""
+    """Returns the default of every settings group of the planner (pursuit's included)."""
     defaults = PlannerParams()
     out = []
     for f in dataclasses.fields(defaults):
@@ -82,15 +82,12 @@ def _out_of_range() -> list[Any]:
     return cases
 
 
-def test_every_group_but_pursuits_declares_the_range_of_every_number():
-    # Pure pursuit's settings belong to the follower every controller shares (unvalidated).
+def test_every_group_declares_the_range_of_every_number():
     defaults = PlannerParams()
     groups = [getattr(defaults, f.name) for f in dataclasses.fields(defaults)]
     groups = [g for g in groups if dataclasses.is_dataclass(g)]
-    assert [type(g).__name__ for g in _groups()] == [
-        type(g).__name__ for g in groups if type(g).__name__ != "PursuitParams"
-    ]
-    assert len(_groups()) == 14
+    assert [type(g).__name__ for g in _groups()] == [type(g).__name__ for g in groups]
+    assert len(_groups()) == 15  # pure pursuit's own settings included
     unranged = [
         f"{type(g).__name__}.{f.name}"
         for g in _groups()
@@ -202,3 +199,16 @@ def test_fixed_names_are_accepted_only_at_their_value():
         with pytest.raises(ValueError) as info:
             params_with([spec])
         assert f"{spec!r}: {part}" in str(info.value)
+
+
+def test_a_count_of_ticks_must_be_a_whole_number():
+    with pytest.raises(ValueError, match="AlignmentSettings.ticks: 2.5 is not a whole number"):
+        AlignmentSettings(ticks=2.5)  # type: ignore[arg-type]
+    assert AlignmentSettings(ticks=3).ticks == 3
+
+
+def test_pure_pursuit_settings_are_validated():
+    with pytest.raises(ValueError, match="PursuitParams.spacing_m"):
+        params_with(["pursuit.spacing_m=0"])
+    with pytest.raises(ValueError, match="PursuitParams.gain"):
+        params_with(["pursuit.gain=-1"])

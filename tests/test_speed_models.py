@@ -42,7 +42,8 @@ def test_runtime_never_imports_jax() -> None:
         "import sys, math\n"
         "from terrain_speed.learning.speed_models import LearnedSpeedModels\n"
         "m = LearnedSpeedModels.load()\n"
-        "m.flat_max_speed(0.5, math.radians(90), 1.0); m.uphill_min_speed(1.0, 0.5, 1.0)\n"
+        "m.flat_max_speed(0.5, math.radians(90), 1.0)\n"
+        "m.uphill_min_speed(mu=1.0, angle_rad=0.5, length_m=1.0)\n"
         "assert 'jax' not in sys.modules, 'jax was imported'\n"
         "assert 'terrain_speed.learning.train' not in sys.modules\n"
         # The CLI names bad labels and model files without starting the trainer either.
@@ -90,7 +91,9 @@ def test_fast_query_equals_batched_formula(models: LearnedSpeedModels, name: str
     rng = np.random.default_rng([fresh.settings.seed, model_files.NETWORK_NAMES.index(name)])
     samples = net.samples(np.array([raw]), fresh.settings.samples, rng)
     if name == "traversability":
-        assert fresh.ramp_traversable(*raw) == pytest.approx(samples.mean(), abs=1e-12)
+        length, angle, mu = raw
+        got = fresh.ramp_traversable(length_m=length, angle_rad=angle, mu=mu)
+        assert got == pytest.approx(samples.mean(), abs=1e-12)
         return
     if name == "flat_feasible":
         assert 0.05 < samples.mean() < 0.95
@@ -99,12 +102,15 @@ def test_fast_query_equals_batched_formula(models: LearnedSpeedModels, name: str
     side = 1.0 if name == "uphill" else -1.0
     adjusted, mean, std = adjust_samples(net, samples, fresh.settings.std_multiple, side)
     call = {
-        "flat": fresh.flat_max_speed,
         "downhill": fresh.downhill_max_speed,
         "uphill": fresh.uphill_min_speed,
         "uphill_max": fresh.uphill_max_speed,
     }
-    pred = call[name](*raw)
+    pred = (
+        fresh.flat_max_speed(*raw)
+        if name == "flat"
+        else call[name](mu=raw[0], angle_rad=raw[1], length_m=raw[2])
+    )
     assert pred.in_domain and pred.note == ""
     assert pred.value_mps == pytest.approx(adjusted[0], abs=1e-12)
     assert pred.mean_mps == pytest.approx(mean[0], abs=1e-12)
@@ -182,9 +188,9 @@ def test_adjustment_is_on_the_safe_side_and_reproducible() -> None:
             assert 0.2 <= p.value_mps <= p.mean_mps + 1e-12 <= 2.0 + 1e-12
             if p.mean_mps < 2.0:  # a mean at the top speed was clipped there
                 assert p.value_mps == pytest.approx(max(0.2, p.mean_mps - 2 * p.std_mps), abs=1e-9)
-    up = a.uphill_min_speed(0.5, 0.5, 2.0)
+    up = a.uphill_min_speed(mu=0.5, angle_rad=0.5, length_m=2.0)
     assert up.value_mps >= up.mean_mps
-    down = a.downhill_max_speed(0.5, -0.5, 2.0)
+    down = a.downhill_max_speed(mu=0.5, angle_rad=-0.5, length_m=2.0)
     assert down.value_mps <= down.mean_mps
 
 
@@ -242,29 +248,35 @@ def test_out_of_domain_ramps_are_conservative_and_reported(models: LearnedSpeedM
     slippery = models.networks["uphill"].domain["mu"][0] / 3
     # 0.5 rad on mu 0.6: tan 0.55 > 0.8 * 0.6, friction alone cannot hold the vehicle there.
     for length, angle, mu in ((long_m, 0.5, 0.6), (1.0, steep, 1.0), (1.0, 0.5, slippery)):
-        assert models.ramp_traversable(length, angle, mu) == 0.0
-        assert models.ramp_traversable(length, -angle, mu) == 0.0
-        down = models.downhill_max_speed(mu, -angle, length)
-        up = models.uphill_min_speed(mu, angle, length)
+        assert models.ramp_traversable(length_m=length, angle_rad=angle, mu=mu) == 0.0
+        assert models.ramp_traversable(length_m=length, angle_rad=-angle, mu=mu) == 0.0
+        down = models.downhill_max_speed(mu=mu, angle_rad=-angle, length_m=length)
+        up = models.uphill_min_speed(mu=mu, angle_rad=angle, length_m=length)
         assert not down.in_domain and down.value_mps == models.networks["downhill"].output_lo
         assert not up.in_domain and up.value_mps == models.networks["uphill"].output_hi
         assert down.note and up.note
-    short = models.uphill_min_speed(1.0, 0.5, 0.1)  # easier side: clamped to the shortest trained
+    short = models.uphill_min_speed(
+        mu=1.0, angle_rad=0.5, length_m=0.1
+    )  # easier side: clamped to the shortest trained
     assert not short.in_domain and "clamped" in short.note
-    assert 0.0 <= models.ramp_traversable(1.0, 0.5, 1.0) <= 1.0
+    assert 0.0 <= models.ramp_traversable(length_m=1.0, angle_rad=0.5, mu=1.0) <= 1.0
 
 
 def test_a_long_ramp_that_friction_holds_is_judged_at_the_longest_trained() -> None:
     ref, ood = LearnedSpeedModels.load(), LearnedSpeedModels.load()  # same noise draws
     l_hi = ref.networks["traversability"].domain["length_m"][1]
     for angle, mu in ((0.5, 1.0), (-0.45, 0.9)):  # tan 0.55 <= 0.8; tan 0.48 <= 0.72
-        assert ood.ramp_traversable(2 * l_hi, angle, mu) == ref.ramp_traversable(l_hi, angle, mu)
-    up = ood.uphill_min_speed(1.0, 0.5, 2 * l_hi)
+        assert ood.ramp_traversable(
+            length_m=2 * l_hi, angle_rad=angle, mu=mu
+        ) == ref.ramp_traversable(length_m=l_hi, angle_rad=angle, mu=mu)
+    up = ood.uphill_min_speed(mu=1.0, angle_rad=0.5, length_m=2 * l_hi)
     assert not up.in_domain and "friction holds" in up.note
-    assert up.value_mps == ref.uphill_min_speed(1.0, 0.5, l_hi).value_mps
+    assert up.value_mps == ref.uphill_min_speed(mu=1.0, angle_rad=0.5, length_m=l_hi).value_mps
     # A gentle climb longer than trained is clamped to the longest trained, not refused.
-    assert ood.ramp_traversable(2 * l_hi, 0.11, 0.64) == ref.ramp_traversable(l_hi, 0.11, 0.64)
-    assert ref.ramp_traversable(l_hi, 0.11, 0.64) > 0.5
+    assert ood.ramp_traversable(length_m=2 * l_hi, angle_rad=0.11, mu=0.64) == ref.ramp_traversable(
+        length_m=l_hi, angle_rad=0.11, mu=0.64
+    )
+    assert ref.ramp_traversable(length_m=l_hi, angle_rad=0.11, mu=0.64) > 0.5
 
 
 def test_bad_inputs_raise(models: LearnedSpeedModels) -> None:
@@ -273,7 +285,7 @@ def test_bad_inputs_raise(models: LearnedSpeedModels) -> None:
     with pytest.raises(ValueError):
         models.flat_max_speed(0.0, 0.0, 1.0)
     with pytest.raises(ValueError):
-        models.uphill_min_speed(0.5, math.inf, 1.0)
+        models.uphill_min_speed(mu=0.5, angle_rad=math.inf, length_m=1.0)
     with pytest.raises(ValueError):
         UncertaintySettings(samples=1)
 
@@ -381,12 +393,12 @@ def test_uphill_max_bounds_steep_climbs_below_their_measured_flip(
     # The seed labels: 1 m at +0.6 rad on mu = 1 is safe at 0.1-1.6 m/s and flips from 1.7;
     # the adjusted bound must not exceed the measured max, and must leave a band above the
     # uphill minimum (the ramp stays traversable).
-    up_max = models.uphill_max_speed(1.0, 0.6, 1.0)
-    up_min = models.uphill_min_speed(1.0, 0.6, 1.0)
+    up_max = models.uphill_max_speed(mu=1.0, angle_rad=0.6, length_m=1.0)
+    up_min = models.uphill_min_speed(mu=1.0, angle_rad=0.6, length_m=1.0)
     assert up_max.in_domain and up_max.value_mps <= 1.6
     assert up_min.value_mps < up_max.value_mps
     # Harder than trained (steeper than the trained 0.9 rad): not trusted, the slowest speed.
-    steep = models.uphill_max_speed(1.0, 1.0, 1.0)
+    steep = models.uphill_max_speed(mu=1.0, angle_rad=1.0, length_m=1.0)
     assert not steep.in_domain and steep.value_mps == models.networks["uphill_max"].output_lo
 
 
@@ -429,7 +441,10 @@ def test_corner_guard_keeps_descents_no_better_than_the_grid_around(
         return float(np.mean([f(*args) for _ in range(200)]))
 
     def downhill(mu: float, angle: float, length: float) -> float:
-        return models.downhill_max_speed(mu, angle, length).value_mps
+        return models.downhill_max_speed(mu=mu, angle_rad=angle, length_m=length).value_mps
+
+    def traversable(length: float, angle: float, mu: float) -> float:
+        return models.ramp_traversable(length_m=length, angle_rad=angle, mu=mu)
 
     for length, angle, mu in ((0.7, -0.75, 0.13), (2.4, -0.45, 0.3), (1.2, -0.25, 0.07)):
         easier = [
@@ -438,8 +453,8 @@ def test_corner_guard_keeps_descents_no_better_than_the_grid_around(
             for m in grid_bracket_of(trav, "mu", mu)
         ]
         assert len(easier) == 2
-        p = mean_of(models.ramp_traversable, length, angle, mu)
-        assert p <= min(mean_of(models.ramp_traversable, *c) for c in easier) + 0.02
+        p = mean_of(traversable, length, angle, mu)
+        assert p <= min(mean_of(traversable, *c) for c in easier) + 0.02
         v = mean_of(downhill, mu, angle, length)
         assert v <= min(mean_of(downhill, m, a, ln) for ln, a, m in easier) + 0.05
 

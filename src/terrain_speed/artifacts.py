@@ -1,5 +1,5 @@
-"""What every artefact writer and every input check share: atomic files, checksums, and the
-error that carries one line per problem.
+"""What every artefact writer and every input check share: atomic files, checksums, the error
+that carries one line per problem, and settings fields that carry their allowed range.
 
 Data sets, model files, reports and course files are written to a temp file in the same
 directory and renamed over the target, so a reader sees the old file or the new one, never
@@ -9,10 +9,13 @@ half of one; their checksums let a reader name a corrupt or truncated file inste
 from __future__ import annotations
 
 import ast
+import dataclasses
 import functools
 import hashlib
+import math
 import os
 from pathlib import Path
+from typing import Any
 
 
 class ProblemError(Exception):
@@ -21,6 +24,47 @@ class ProblemError(Exception):
     def __init__(self, problems: list[str] | str):
         self.problems = [problems] if isinstance(problems, str) else list(problems)
         super().__init__("\n".join(self.problems))
+
+
+def setting(
+    default: Any,
+    lo: float | None = None,
+    hi: float | None = None,
+    choices: tuple[str, ...] | None = None,
+    lo_open: bool = False,
+) -> Any:
+    """Returns a dataclass field with its allowed range ([lo, hi], or (lo, hi] with
+    `lo_open`) or its allowed choices, checked by `validate_settings`."""
+    return dataclasses.field(
+        default=default, metadata={"lo": lo, "hi": hi, "choices": choices, "lo_open": lo_open}
+    )
+
+
+def validate_settings(group: Any, qualified: bool = True) -> None:
+    """Raises ValueError naming every field of the dataclass `group` (as `Class.field` when
+    `qualified`) outside its `setting` range or choices, or not of its default's type."""
+    problems = []
+    where = f"{type(group).__name__}." if qualified else ""
+    for f in dataclasses.fields(group):
+        meta, value = f.metadata, getattr(group, f.name)
+        if meta.get("choices") is not None:
+            if value not in meta["choices"]:
+                problems.append(f"{where}{f.name}: {value!r} is not one of {meta['choices']}")
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            continue
+        whole = isinstance(f.default, int) and not isinstance(f.default, bool)
+        if whole and not float(value).is_integer():
+            problems.append(f"{where}{f.name}: {value} is not a whole number")
+            continue
+        lo, hi, lo_open = meta.get("lo"), meta.get("hi"), meta.get("lo_open", False)
+        low_ok = lo is None or (value > lo if lo_open else value >= lo)
+        if math.isnan(value) or not low_ok or (hi is not None and value > hi):
+            span = f"{'(' if lo_open else '['}{lo if lo is not None else '-inf'}, "
+            span += f"{hi if hi is not None else 'inf'}]"
+            problems.append(f"{where}{f.name}: {value} is outside {span}")
+    if problems:
+        raise ValueError("; ".join(problems))
 
 
 def temp_path(path: Path) -> Path:

@@ -80,19 +80,21 @@ class SpeedModels(Protocol):
         """Returns the probability that some speed keeps the turn within `delta_m` (< 0.5: none)."""
         ...
 
-    def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
+    def ramp_traversable(self, *, length_m: float, angle_rad: float, mu: float) -> float:
         """Returns the probability that the ramp can be crossed at some speed (< 0.5: no)."""
         ...
 
-    def downhill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def downhill_max_speed(
+        self, *, mu: float, angle_rad: float, length_m: float
+    ) -> SpeedPrediction:
         """Returns the maximum safe speed down the ramp (angle_rad < 0)."""
         ...
 
-    def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def uphill_min_speed(self, *, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         """Returns the minimum safe speed up the ramp (angle_rad > 0)."""
         ...
 
-    def uphill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def uphill_max_speed(self, *, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         """Returns the maximum safe speed up the ramp (angle_rad > 0; faster flips)."""
         ...
 

@@ -241,7 +241,7 @@ class LearnedSpeedModels:
             min(max(delta_m, delta_lo), delta_hi)
         )
 
-    def ramp_traversable(self, length_m: float, angle_rad: float, mu: float) -> float:
+    def ramp_traversable(self, *, length_m: float, angle_rad: float, mu: float) -> float:
         """Returns the mean over K noisy copies of the traversability probability (V-C-2)."""
         check_finite("ramp_traversable", length_m=length_m, angle_rad=angle_rad, mu=mu)
         net = self.networks["traversability"]
@@ -258,15 +258,17 @@ class LearnedSpeedModels:
             mean = min(mean, float(sampler.mean_std_many(feats)[0].min()))
         return mean
 
-    def downhill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def downhill_max_speed(
+        self, *, mu: float, angle_rad: float, length_m: float
+    ) -> SpeedPrediction:
         """Returns mean - m*sigma of the downhill network's max safe speed (V-C-3, V-D)."""
         return self._ramp_bound("downhill", mu, angle_rad, length_m, -1.0)
 
-    def uphill_min_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def uphill_min_speed(self, *, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         """Returns mean + m*sigma of the uphill network's min safe speed (V-C-3, V-D)."""
         return self._ramp_bound("uphill", mu, angle_rad, length_m, +1.0)
 
-    def uphill_max_speed(self, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
+    def uphill_max_speed(self, *, mu: float, angle_rad: float, length_m: float) -> SpeedPrediction:
         """Returns mean - m*sigma of the uphill_max network's max safe speed up the ramp (V-D)."""
         return self._ramp_bound("uphill_max", mu, angle_rad, length_m, -1.0)
 

@@ -106,17 +106,27 @@ class RampJudge:
         """Returns the verdict on a ramp of path k judged from s_m at speed_mps (the reach
         check needs both; nan skips it), asked afresh."""
         p = self.params
-        prob = float(self.models.ramp_traversable(ramp.length_m, ramp.angle_rad, ramp.mu))
+        prob = float(
+            self.models.ramp_traversable(
+                length_m=ramp.length_m, angle_rad=ramp.angle_rad, mu=ramp.mu
+            )
+        )
         # Not finite: treat as untraversable (never drive onto a ramp on a broken verdict).
         ok = math.isfinite(prob) and prob >= p.ramps.traversable_probability
         if not ok:
             return RampJudgement(prob, False, None, None, f"traversability p={prob:.2f}")
         upper = None
         if ramp.angle_rad > 0:
-            bound = self.models.uphill_min_speed(ramp.mu, ramp.angle_rad, ramp.length_m)
-            upper = self.models.uphill_max_speed(ramp.mu, ramp.angle_rad, ramp.length_m)
+            bound = self.models.uphill_min_speed(
+                mu=ramp.mu, angle_rad=ramp.angle_rad, length_m=ramp.length_m
+            )
+            upper = self.models.uphill_max_speed(
+                mu=ramp.mu, angle_rad=ramp.angle_rad, length_m=ramp.length_m
+            )
         else:
-            bound = self.models.downhill_max_speed(ramp.mu, ramp.angle_rad, ramp.length_m)
+            bound = self.models.downhill_max_speed(
+                mu=ramp.mu, angle_rad=ramp.angle_rad, length_m=ramp.length_m
+            )
         lo = bound.value_mps if ramp.angle_rad > 0 else 0.0
         hi = upper.value_mps if upper is not None else bound.value_mps
         if ramp.angle_rad > 0 and math.isfinite(lo):

@@ -132,7 +132,9 @@ class Router:
             idx = cand.nearest_index(obs.x_m, obs.y_m, -1)
             dist = cand.distance_m(obs.x_m, obs.y_m, idx)
             if dist > radius:
-                tried.append(f"{self.names[k]}: {dist:.2f} m away > delta/2 = {radius:.2f} m")
+                frac = p.routing.replan_radius_fraction
+                share = "delta/2" if frac == 0.5 else f"{frac:g} delta"
+                tried.append(f"{self.names[k]}: {dist:.2f} m away > {share} = {radius:.2f} m")
                 continue
             _, lookahead = mu_and_lookahead(self.terrains[k], idx, self.models)
             sensing = max(p.sensing.range_m, lookahead)

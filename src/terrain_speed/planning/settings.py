@@ -12,6 +12,7 @@ import dataclasses
 import math
 from typing import Any
 
+from terrain_speed.artifacts import setting, validate_settings
 from terrain_speed.control.controller import CONTROL_DT_S
 from terrain_speed.control.speed_interface import RAMP_RUN_OUT_M
 from terrain_speed.vehicle.jackal import VehicleParams
@@ -25,47 +26,11 @@ VEHICLE_HALF_LENGTH_M = 0.5 * _VEHICLE.wheelbase_m + _VEHICLE.wheel_radius_m
 VEHICLE_TRACK_M = _VEHICLE.effective_track_m
 
 
-def setting(
-    default: Any,
-    lo: float | None = None,
-    hi: float | None = None,
-    choices: tuple[str, ...] | None = None,
-    lo_open: bool = False,
-) -> Any:
-    """Returns a dataclass field with its allowed range ([lo, hi], or (lo, hi] with
-    `lo_open`) or its allowed choices, checked by `_validate`."""
-    return dataclasses.field(
-        default=default, metadata={"lo": lo, "hi": hi, "choices": choices, "lo_open": lo_open}
-    )
-
-
-def _validate(group: Any) -> None:
-    """Raises ValueError naming every field of `group` outside its range or choices."""
-    problems = []
-    where = "" if isinstance(group, PlannerParams) else f"{type(group).__name__}."
-    for f in dataclasses.fields(group):
-        meta, value = f.metadata, getattr(group, f.name)
-        if meta.get("choices") is not None:
-            if value not in meta["choices"]:
-                problems.append(f"{where}{f.name}: {value!r} is not one of {meta['choices']}")
-            continue
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            continue
-        lo, hi, lo_open = meta.get("lo"), meta.get("hi"), meta.get("lo_open", False)
-        low_ok = lo is None or (value > lo if lo_open else value >= lo)
-        if math.isnan(value) or not low_ok or (hi is not None and value > hi):
-            span = f"{'(' if lo_open else '['}{lo if lo is not None else '-inf'}, "
-            span += f"{hi if hi is not None else 'inf'}]"
-            problems.append(f"{where}{f.name}: {value} is outside {span}")
-    if problems:
-        raise ValueError("; ".join(problems))
-
-
 class _Group:
     """A settings group: validated on construction."""
 
     def __post_init__(self) -> None:
-        _validate(self)
+        validate_settings(self, qualified=not isinstance(self, PlannerParams))
 
 
 @dataclasses.dataclass(frozen=True)

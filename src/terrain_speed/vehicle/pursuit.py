@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from terrain_speed.artifacts import setting, validate_settings
 from terrain_speed.world.geometry import ResampledPath, wrap_angle
 
 
@@ -12,10 +13,17 @@ from terrain_speed.world.geometry import ResampledPath, wrap_angle
 class PursuitParams:
     """Settings of the pure-pursuit follower."""
 
-    spacing_m: float = 0.1  # waypoints are resampled at this spacing
-    horizon_m: float = 1.0  # n-bar of eq. (1) = horizon_m / spacing_m points ahead
-    gain: float = 2.0  # eq. (2) has gain 1; a higher gain tracks tighter on grippy ground
-    max_yaw_rate_radps: float = 4.0  # the Jackal's yaw-rate limit
+    spacing_m: float = setting(0.1, lo=0.0, lo_open=True)
+    """Waypoints are resampled at this spacing."""
+    horizon_m: float = setting(1.0, lo=0.0, lo_open=True)
+    """n-bar of eq. (1) = horizon_m / spacing_m points ahead."""
+    gain: float = setting(2.0, lo=0.0, lo_open=True)
+    """Eq. (2) has gain 1; a higher gain tracks tighter on grippy ground."""
+    max_yaw_rate_radps: float = setting(4.0, lo=0.0, lo_open=True)
+    """The Jackal's yaw-rate limit."""
+
+    def __post_init__(self) -> None:
+        validate_settings(self)
 
     @property
     def horizon_points(self) -> int:

@@ -420,6 +420,7 @@ OTHER_CASES: list[tuple[str, list[str], tuple[str, ...]]] = [
     ("plot-labels", ["plot-labels", "{tmp}/nodata", "--out", "{tmp}/figs"], ("nodata",)),
     ("train", ["train", "{tmp}/nolabels", "--out", "{tmp}/m"], ("nolabels",)),
     ("evaluate", ["evaluate", "{tmp}/nomodels", "{tmp}/nolabels"], ("nomodels",)),
+    ("campaign-table", ["campaign-table", "{tmp}/nocampaign"], ("nocampaign",)),
 ]
 
 

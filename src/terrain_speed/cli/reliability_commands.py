@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import sys
 from collections.abc import Iterator
@@ -15,6 +16,7 @@ from terrain_speed.cli._app import InputError, app, fail, print_json, user_error
 from terrain_speed.studies.campaign import (
     EXECUTORS,
     PLANNERS,
+    STORE_DIR,
     CampaignError,
     CampaignSettings,
     PlannerChoice,
@@ -163,3 +165,33 @@ def campaign(
         f"{'n/a' if ratio is None else f'{ratio:.3f}'} over {s['time_ratio_n']} course(s)"
     )
     print(f"  records in {outcome.store}")
+
+
+@app.command("campaign-table")
+def campaign_table(
+    course_dirs: list[Path] = typer.Argument(..., help="Campaign directories (DIR of campaign)."),
+    planner: list[str] = typer.Option(
+        [], "--planner", help="Only these store labels (e.g. adaptive+mu-bias=2); repeatable."
+    ),
+) -> None:
+    """Print the campaigns' results as one Markdown table (a row per directory and label)."""
+    from terrain_speed.studies.campaign_summary import markdown_table
+
+    with user_errors():
+        rows = []
+        problems = []
+        for d in course_dirs:
+            files = sorted((d / STORE_DIR).glob("*.summary.json"))
+            if not files:
+                problems.append(f"{d}: (dir): no {STORE_DIR}/*.summary.json (run campaign first)")
+            for f in files:
+                try:
+                    summary = json.loads(f.read_text())
+                except (OSError, json.JSONDecodeError) as err:
+                    problems.append(f"{f}: (file): unreadable summary ({err})")
+                    continue
+                if not planner or summary.get("planner") in planner:
+                    rows.append((d.name, summary))
+        if problems:
+            raise InputError(problems)
+    print(markdown_table(rows))

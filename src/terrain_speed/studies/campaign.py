@@ -22,7 +22,6 @@ from __future__ import annotations
 import concurrent.futures
 import dataclasses
 import multiprocessing
-import statistics
 import traceback
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -38,8 +37,11 @@ from terrain_speed.control.controller import Controller
 from terrain_speed.sim.loop import RunResult, Simulation
 from terrain_speed.studies.best_constant import best_safe_constant_speed
 from terrain_speed.studies.campaign_store import append_record, read_store, seal, write_json_atomic
+from terrain_speed.studies.campaign_summary import summarise
 from terrain_speed.studies.course_gen import verify_manifest
 from terrain_speed.studies.faults import apply_faults, parse_faults
+from terrain_speed.studies.run_summary import TOP_SPEED_MPS
+from terrain_speed.studies.time_lost import time_lost_s
 from terrain_speed.world.course import Course, load_course
 from terrain_speed.world.course_schema import CourseError
 
@@ -206,6 +208,9 @@ def run_planner_on(path: Path, choice: PlannerChoice) -> dict[str, Any]:
             replans=result.replans,
             mean_speed_mps=round(result.mean_speed_mps, 4),
             untraversable_entry=untraversable_entry(course, result),
+            time_lost_s=time_lost_s(
+                result.traces, result.time_s, TOP_SPEED_MPS, result.info.get("decisions")
+            ),
         )
     except Exception as err:  # a run that raises is a recorded failure, not a lost campaign
         record["error"] = f"{type(err).__name__}: {err}"
@@ -269,47 +274,6 @@ def check_courses(course_dir: Path) -> list[Path]:
     if problems:
         raise CourseError(problems)
     return files
-
-
-def summarise(
-    label: str, runs: list[dict[str, Any]], best: dict[str, dict[str, Any]]
-) -> dict[str, Any]:
-    """Returns the campaign summary: counts by verdict and the median time ratio."""
-
-    def count(key: str) -> int:
-        return sum(1 for r in runs if r.get("metrics", {}).get(key))
-
-    ratios = []
-    failed = []
-    for r in runs:
-        m = r.get("metrics", {})
-        b = best.get(r["course"], {})
-        if m.get("success") and b.get("time_s"):
-            ratios.append(m["time_s"] / b["time_s"])
-        if not m.get("success"):
-            why = r["error"] or m.get("abort_reason", "")
-            failed.append({"course": r["course"], "why": why, "ramp": r.get("untraversable_entry")})
-    return {
-        "planner": label,
-        "courses": len(runs),
-        "succeeded": count("success"),
-        "flips": count("flipped"),
-        "wall_contacts": count("wall_contact"),
-        "deviation_violations": count("deviation_violation"),
-        "stalls": count("stalled"),
-        "timeouts": count("timed_out"),
-        "halted": count("halted"),
-        "untraversable_entries": sum(1 for r in runs if r.get("untraversable_entry")),
-        "errors": sum(1 for r in runs if r["error"]),
-        "courses_with_safe_constant": sum(
-            1 for r in runs if best.get(r["course"], {}).get("speed_mps") is not None
-        ),
-        "time_ratio_n": len(ratios),
-        "median_time_ratio_vs_best_constant": (
-            round(statistics.median(ratios), 4) if ratios else None
-        ),
-        "failed": failed,
-    }
 
 
 @dataclasses.dataclass(frozen=True)

@@ -160,6 +160,13 @@ class FaultyController:
     def halted(self, value: str | None) -> None:
         self.inner.halted = value
 
+    def __getattr__(self, name: str) -> Any:
+        """Returns what the inner controller offers beyond the protocol (its decision trace),
+        so a faulty run records the same as a clean one."""
+        if name == "inner":  # not set yet (copying, unpickling): no recursion
+            raise AttributeError(name)
+        return getattr(self.inner, name)
+
     def _reset_state(self) -> None:
         # One stream per concern, so adding a fault does not reshuffle another's noise.
         ss = np.random.SeedSequence(self.seed)

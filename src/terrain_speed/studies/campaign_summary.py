@@ -1,0 +1,131 @@
+"""A campaign's summary: counts by verdict, time against the best safe constant, and where
+the time went.
+
+The time ratio of a course is the planner's time over that of the course's best safe
+constant speed, where both succeed. It is reported over every such course, and separately
+over the courses whose best constant is the top speed (there the planner can at best tie)
+and those that need a slower one.
+"""
+
+from __future__ import annotations
+
+import statistics
+from typing import Any
+
+import numpy as np
+
+from terrain_speed.studies.run_summary import TOP_SPEED_MPS
+from terrain_speed.studies.time_lost import add_up
+
+_SPEED_TOL_MPS = 1e-6
+
+
+def _ratio_stats(ratios: list[float]) -> dict[str, Any]:
+    """Returns {n, median, p90} of time ratios (None where there are none)."""
+    if not ratios:
+        return {"n": 0, "median": None, "p90": None}
+    return {
+        "n": len(ratios),
+        "median": round(statistics.median(ratios), 4),
+        "p90": round(float(np.percentile(ratios, 90)), 4),
+    }
+
+
+def _count(runs: list[dict[str, Any]], key: str) -> int:
+    return sum(1 for r in runs if r.get("metrics", {}).get(key))
+
+
+def _unsafe(r: dict[str, Any]) -> bool:
+    m = r.get("metrics", {})
+    return bool(
+        m.get("flipped")
+        or m.get("wall_contact")
+        or m.get("deviation_violation")
+        or r.get("untraversable_entry")
+    )
+
+
+def summarise(
+    label: str, runs: list[dict[str, Any]], best: dict[str, dict[str, Any]]
+) -> dict[str, Any]:
+    """Returns the campaign summary of `runs` (campaign records) against `best` (the best
+    safe constant per course; empty when not computed)."""
+    ratios: dict[str, list[float]] = {"all": [], "top": [], "slower": []}
+    failed = []
+    finishable = finished_of_finishable = 0
+    for r in runs:
+        m = r.get("metrics", {})
+        b = best.get(r["course"], {})
+        if b.get("speed_mps") is not None:
+            finishable += 1
+            finished_of_finishable += bool(m.get("success"))
+        if m.get("success") and b.get("time_s"):
+            ratio = m["time_s"] / b["time_s"]
+            top = b["speed_mps"] >= TOP_SPEED_MPS - _SPEED_TOL_MPS
+            ratios["all"].append(ratio)
+            ratios["top" if top else "slower"].append(ratio)
+        if not m.get("success"):
+            why = r["error"] or m.get("abort_reason", "")
+            failed.append({"course": r["course"], "why": why, "ramp": r.get("untraversable_entry")})
+    return {
+        "planner": label,
+        "courses": len(runs),
+        "succeeded": _count(runs, "success"),
+        "flips": _count(runs, "flipped"),
+        "wall_contacts": _count(runs, "wall_contact"),
+        "deviation_violations": _count(runs, "deviation_violation"),
+        "stalls": _count(runs, "stalled"),
+        "timeouts": _count(runs, "timed_out"),
+        "halted": _count(runs, "halted"),
+        "untraversable_entries": sum(1 for r in runs if r.get("untraversable_entry")),
+        "unsafe": sum(1 for r in runs if _unsafe(r)),
+        "errors": sum(1 for r in runs if r["error"]),
+        "courses_with_safe_constant": finishable,
+        "finished_of_those": finished_of_finishable,
+        "time_ratio_n": len(ratios["all"]),
+        "median_time_ratio_vs_best_constant": _ratio_stats(ratios["all"])["median"],
+        "time_ratio_top_speed_courses": _ratio_stats(ratios["top"]),
+        "time_ratio_slower_courses": _ratio_stats(ratios["slower"]),
+        "time_lost_s": add_up([r.get("time_lost_s", {}) for r in runs]),
+        "failed": failed,
+    }
+
+
+def markdown_row(course_set: str, s: dict[str, Any]) -> str:
+    """Returns one row of `markdown_table` for the summary `s` of a course set."""
+    top, slow = s.get("time_ratio_top_speed_courses", {}), s.get("time_ratio_slower_courses", {})
+    share = (
+        f"{s['finished_of_those']}/{s['courses_with_safe_constant']}"
+        if s.get("courses_with_safe_constant")
+        else "-"
+    )
+
+    def fmt(v: Any) -> str:
+        return "-" if v is None else f"{v:.3f}"
+
+    cells = [
+        course_set,
+        s["planner"],
+        str(s["courses"]),
+        str(s["succeeded"]),
+        share,
+        f"{s['flips']}/{s['wall_contacts']}/{s['deviation_violations']}/"
+        f"{s['untraversable_entries']}",
+        f"{fmt(top.get('median'))} ({top.get('n', 0)})",
+        fmt(top.get("p90")),
+        f"{fmt(slow.get('median'))} ({slow.get('n', 0)})",
+    ]
+    return "| " + " | ".join(cells) + " |"
+
+
+TABLE_HEADER = (
+    "| courses | planner | n | finished | finished / constant-finishable "
+    "| flip/wall/δ/untrav. | ratio, top-speed courses: median (n) | p90 "
+    "| ratio, slower courses: median (n) |\n"
+    "|---|---|---|---|---|---|---|---|---|"
+)
+
+
+def markdown_table(rows: list[tuple[str, dict[str, Any]]]) -> str:
+    """Returns the campaign results table: one row per (course set, summary)."""
+    return "\n".join([TABLE_HEADER, *(markdown_row(name, s) for name, s in rows)])

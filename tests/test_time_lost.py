@@ -1,0 +1,72 @@
+"""Where a run's time goes (`studies.time_lost`) and the campaign summary that adds it up."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from terrain_speed.studies.campaign_summary import markdown_table, summarise
+from terrain_speed.studies.time_lost import add_up, time_lost_s
+
+
+def _traces(speeds: list[float], dt: float = 0.02) -> dict[str, np.ndarray]:
+    """A straight drive along x at the given speed per tick."""
+    v = np.asarray(speeds, dtype=float)
+    x = np.concatenate(([0.0], np.cumsum(v[:-1] * dt)))
+    t = dt * np.arange(len(v))
+    return {"time_s": t, "x_m": x, "y_m": np.zeros_like(x), "speed_mps": v}
+
+
+def test_losses_by_bound_sum_to_the_time_lost_against_the_top_speed():
+    speeds = [2.0] * 50 + [1.0] * 50 + [0.5] * 20
+    traces = _traces(speeds)
+    bounds = ["flat"] * 50 + ["downhill_max"] * 50 + ["alignment_hold"] * 20
+    run_time = 0.02 * len(speeds)
+    out = time_lost_s(traces, run_time, 2.0, {"bound": bounds})
+    # At top speed nothing is lost; at half of it half the tick; at a quarter three quarters.
+    assert out["by_bound"]["flat"] == pytest.approx(0.0, abs=1e-9)
+    assert out["by_bound"]["downhill_max"] == pytest.approx(50 * 0.02 * 0.5, abs=1e-3)
+    assert out["by_bound"]["alignment_hold"] == pytest.approx(20 * 0.02 * 0.75, abs=1e-3)
+    assert out["total_s"] == pytest.approx(sum(out["by_bound"].values()), abs=2e-3)
+    assert out["total_s"] == pytest.approx(run_time - out["distance_m"] / 2.0, abs=2e-3)
+    assert list(out["by_bound"])[0] == "downhill_max"  # the costliest first
+
+
+def test_a_controller_without_a_trace_loses_its_time_to_its_constant():
+    out = time_lost_s(_traces([1.0] * 10), 0.2, 2.0)
+    assert list(out["by_bound"]) == ["constant"]
+    assert out["total_s"] == pytest.approx(0.1, abs=1e-9)
+
+
+def test_campaign_summaries_add_up_the_losses():
+    runs = [{"by_bound": {"flat": 1.0, "traction": 0.5}}, {"by_bound": {"flat": 2.0}}, {}]
+    assert add_up(runs) == {"flat": 3.0, "traction": 0.5}
+
+
+def _record(course: str, success: bool, time_s: float, **flags: bool) -> dict:
+    metrics = {"success": success, "time_s": time_s, "abort_reason": "" if success else "x"}
+    return {"course": course, "error": "", "metrics": {**metrics, **flags}}
+
+
+def test_the_summary_splits_time_ratios_by_the_best_constant_and_counts_unsafe_runs():
+    runs = [
+        _record("a", True, 11.0),
+        _record("b", True, 12.0),
+        _record("c", True, 5.0),
+        _record("d", False, 3.0, wall_contact=True),
+        _record("e", False, 1.0),
+    ]
+    best = {
+        "a": {"speed_mps": 2.0, "time_s": 10.0},
+        "b": {"speed_mps": 2.0, "time_s": 10.0},
+        "c": {"speed_mps": 0.5, "time_s": 10.0},
+        "d": {"speed_mps": 1.0, "time_s": 10.0},
+        "e": {"speed_mps": None, "time_s": None},
+    }
+    s = summarise("adaptive", runs, best)
+    assert s["time_ratio_top_speed_courses"] == {"n": 2, "median": 1.15, "p90": 1.19}
+    assert s["time_ratio_slower_courses"]["median"] == 0.5
+    assert (s["courses_with_safe_constant"], s["finished_of_those"]) == (4, 3)
+    assert s["unsafe"] == 1 and s["wall_contacts"] == 1
+    table = markdown_table([("seed 9", s)])
+    assert "| seed 9 | adaptive | 5 | 3 | 3/4 | 0/1/0/0 | 1.150 (2) | 1.190 | 0.500 (1) |" in table

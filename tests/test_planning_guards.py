@@ -185,7 +185,9 @@ def test_a_vehicle_pushed_faster_than_commanded_on_split_mu_stops(
     def at(v: float) -> Observation:
         return Observation(0.0, 5.1, 0.0, 0.0, 0.0, v, 51, 0.0)
 
-    why = guard.check(at(speed_mps), previous_mps=0.5, last_speed_mps=last_speed_mps, on_ramp=False)
+    why = guard.check(
+        at(speed_mps), previous_mps=0.5, last_speed_mps=last_speed_mps, on_ramp=lambda: False
+    )
     assert bool(why) is stops
     if not stops:
         return
@@ -193,10 +195,10 @@ def test_a_vehicle_pushed_faster_than_commanded_on_split_mu_stops(
     # Stopped for runaway.stop_s whatever it then measures, then it goes on.
     ticks = round(params.runaway.stop_s / params.control_dt_s)
     for _ in range(ticks - 1):
-        assert guard.check(at(0.3), 0.0, 0.3, on_ramp=False)
-    assert guard.check(at(0.0), 0.0, 0.3, on_ramp=False) == ""
+        assert guard.check(at(0.3), 0.0, 0.3, on_ramp=lambda: False)
+    assert guard.check(at(0.0), 0.0, 0.3, on_ramp=lambda: False) == ""
     # Off split mu, or on a ramp (where gravity may push), it never fires.
-    assert guard.check(at(speed_mps), 0.5, last_speed_mps, on_ramp=True) == ""
+    assert guard.check(at(speed_mps), 0.5, last_speed_mps, on_ramp=lambda: True) == ""
 
 
 def test_the_planner_stops_for_a_runaway_and_then_goes_on():

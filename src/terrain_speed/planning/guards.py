@@ -132,10 +132,15 @@ class Runaway:
         self._ticks = 0
 
     def check(
-        self, obs: Observation, previous_mps: float, last_speed_mps: float, on_ramp: bool
+        self,
+        obs: Observation,
+        previous_mps: float,
+        last_speed_mps: float,
+        on_ramp: Callable[[], bool],
     ) -> str:
         """Returns why the vehicle stops this tick, or "". `previous_mps` is the last
-        command, `last_speed_mps` the last tick's measured speed."""
+        command, `last_speed_mps` the last tick's measured speed, `on_ramp()` whether the
+        vehicle may be on a ramp (asked only when it matters)."""
         p = self.params.runaway
         if self._ticks > 0:
             self._ticks -= 1
@@ -143,7 +148,7 @@ class Runaway:
         v = obs.speed_mps
         pushed = v > previous_mps + p.excess_mps and v > last_speed_mps
         reversed_ = v < -p.excess_mps and v < last_speed_mps  # commands are never negative
-        if not ((pushed or reversed_) and self.split_mu(obs) and not on_ramp):
+        if not ((pushed or reversed_) and self.split_mu(obs) and not on_ramp()):
             return ""
         self._ticks = max(0, round(p.stop_s / self.params.control_dt_s) - 1)
         why = (

@@ -30,6 +30,7 @@ from terrain_speed.planning.guards import (
     stale_pose_cap,
     traction_limit_mps,
 )
+from terrain_speed.planning.memo import MemoModels
 from terrain_speed.planning.ramp_bounds import (
     RampBounds,
     RampWatch,
@@ -78,7 +79,7 @@ class AdaptivePlanner:
     # --- Controller protocol ---------------------------------------------------------------
     def reset(self, course: Course, paths: list[ResampledPath]) -> None:
         """Senses every path's terrain, refuses unvouched turns, and ranks the paths."""
-        p, models = self.params, self.models
+        p, models = self.params, MemoModels(self.models)
         self._course = course
         # Same run, same answers: restart the networks' noise (an optional SpeedModels
         # method), so a run does not depend on the queries of the runs before it.
@@ -232,8 +233,12 @@ class AdaptivePlanner:
             why += f"; speeding up at {p.traction.accel_share:g} mu g (mu={mu_tyres:g})"
         steer = self._steer(terrain.path, i, obs)
         w, unpin = self._unpin.yaw_rate(obs, v, steer, self._previous_mps, self._last_w)
-        on_ramp = near_ramp(terrain.ramps, s, p.envelope_reach_m, p.ramps.exit_margin_m)
-        runaway = self._runaway.check(obs, self._previous_mps, self._last_speed_mps, on_ramp)
+        runaway = self._runaway.check(
+            obs,
+            self._previous_mps,
+            self._last_speed_mps,
+            lambda: near_ramp(terrain.ramps, s, p.envelope_reach_m, p.ramps.exit_margin_m),
+        )
         if runaway:
             v, w, bound, bound_mps, why = 0.0, 0.0, BOUND_RUNAWAY, 0.0, runaway
         if unpin:
@@ -309,7 +314,7 @@ class AdaptivePlanner:
         for k, terrain in enumerate(self._terrains):
             found = []
             for sense in (sense_unvouched, sense_split_turns):
-                stretches = sense(terrain, self._speeds, self.models, self.params)
+                stretches = sense(terrain, self._speeds, self._speeds.models, self.params)
                 for st in stretches:
                     self._trace.event(f"path {names[k]} {st.label} {st.detail}: {st.note}")
                 found += stretches

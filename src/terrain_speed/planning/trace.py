@@ -25,7 +25,7 @@ BOUND_SWITCH = "switch"  # braking to the creep speed before switching paths (be
 BOUND_RUNAWAY = "runaway"  # stopping: pushed faster than commanded on split mu (beyond paper)
 
 
-@dataclasses.dataclass(frozen=True, slots=True)
+@dataclasses.dataclass(slots=True)
 class TickDecision:
     """What the planner decided at one tick, and why (a row of the decision trace)."""
 

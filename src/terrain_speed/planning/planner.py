@@ -245,23 +245,10 @@ class AdaptivePlanner:
             why += f"; {unpin}"
         self._last_w, self._previous_mps, self._last_speed_mps = w, v, obs.speed_mps
         self._fault_ticks = 0
-        self._trace.record(
-            TickDecision(
-                obs.time_s,
-                k,
-                s,
-                obs.speed_mps,
-                reach.mu,
-                flat.lookahead_m,
-                flat.theta_rad,
-                *TickDecision.flat_fields(flat.prediction),
-                self._alignment.aligned_ticks,
-                bound,
-                bound_mps,
-                why,
-                v,
-            )  # fmt: skip
-        )
+        pred = TickDecision.flat_fields(flat.prediction)
+        row = (obs.time_s, k, s, obs.speed_mps, reach.mu, flat.lookahead_m, flat.theta_rad, *pred)
+        aligned = self._alignment.aligned_ticks
+        self._trace.record(TickDecision(*row, aligned, bound, bound_mps, why, v))
         return v, w
 
     def _stale_pose(

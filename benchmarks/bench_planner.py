@@ -36,7 +36,7 @@ from terrain_speed.learning.speed_models import LearnedSpeedModels
 from terrain_speed.planning import AdaptivePlanner, PlannerParams, params_with
 from terrain_speed.sim.loop import Simulation
 from terrain_speed.studies.case_study import VARIANTS, course_path, with_variant
-from terrain_speed.studies.faults import SensedCourse
+from terrain_speed.studies.faults import SensedMap
 from terrain_speed.world.course import Course, load_course
 
 
@@ -124,7 +124,7 @@ def bench_reset(models: LearnedSpeedModels, repeats: int) -> None:
             for _ in range(repeats):
                 planner = AdaptivePlanner(models, params_with([f"routing.cost={route_cost}"]))
                 t0 = time.perf_counter()
-                planner.reset(course, paths)
+                planner.reset(course.robot_map(), paths)
                 times.append(time.perf_counter() - t0)
             events = planner.decision_trace()["events"]
             refused = sum("not vouched" in e or "unvouched" in e for e in events)
@@ -161,7 +161,9 @@ def bench_reset_batching(models: LearnedSpeedModels, repeats: int, noise_repeats
         for _ in range(n):
             for how, spent in times.items():
                 # Under mu-noise each reset reads the same noisy map (a fresh, same-seed one).
-                sensed = course or SensedCourse(courses["mu=0.09"], 0.5, np.random.default_rng(0))
+                sensed = (course or courses["mu=0.09"]).robot_map()
+                if course is None:
+                    sensed = SensedMap(sensed, 0.5, np.random.default_rng(0))  # type: ignore[assignment]
                 planner = AdaptivePlanner(
                     models if how == "batched" else OneQueryAtATime(models), PlannerParams()
                 )
@@ -186,7 +188,7 @@ def bench_reset_dir(models: LearnedSpeedModels, folder: Path) -> None:
         for rule, spent in times.items():
             planner = AdaptivePlanner(models, params_with([f"corners.rule={rule}"]))
             t0 = time.perf_counter()
-            planner.reset(course, paths)
+            planner.reset(course.robot_map(), paths)
             spent.append(time.perf_counter() - t0)
     for rule, spent in times.items():
         ms = sorted(1e3 * t for t in spent)
@@ -220,7 +222,7 @@ def bench(models: LearnedSpeedModels, course: Course, repeats: int, params: Plan
 
     # Single ticks on the recorded observations, replayed through a fresh planner.
     planner = AdaptivePlanner(models, params)
-    planner.reset(course, sim.paths)
+    planner.reset(course.robot_map(), sim.paths)
     obs = [
         Observation(
             float(tr["time_s"][k]),

@@ -211,9 +211,10 @@ def zoned_course_of(
 
 
 def reset_planner(planner: AdaptivePlanner, course: Course) -> list[ResampledPath]:
-    """Resets `planner` on `course` as the loop would and returns the resampled paths."""
+    """Resets `planner` on what `course` tells the robot (`robot_map`), as the loop would,
+    and returns the resampled paths."""
     paths = [ResampledPath.from_waypoints(p.waypoints_m, 0.1) for p in course.paths]
-    planner.reset(course, paths)
+    planner.reset(course.robot_map(), paths)
     return paths
 
 

@@ -101,18 +101,18 @@ def test_mu_bias_scales_the_sensed_friction_only():
     course = _course(friction=0.5, zone_mu=0.05)
     inner = Recorder()
     wrapped = FaultyController(inner, [Fault("mu-bias", 4.0)])
-    wrapped.reset(course, [])
+    wrapped.reset(course.robot_map(), [])
     x, y = np.array([0.5, 3.0]), np.array([0.0, 0.0])
     # Floor 0.5 x 4 is clipped to the format's maximum; the zone's 0.05 x 4 is not.
     assert inner.course.friction_at(x, y).tolist() == [MU_MAX, 0.2]
-    assert inner.course.spec.friction == MU_MAX
-    assert course.friction_at(x, y).tolist() == [0.5, 0.05]  # the true course is untouched
+    assert inner.course.friction.floor_mu == MU_MAX
+    assert course.friction_at(x, y).tolist() == [0.5, 0.05]  # the ground is untouched
 
 
 def test_mu_noise_is_log_normal_with_the_given_std():
     course = _course(friction=0.2, zone_mu=0.2)
     inner = Recorder()
-    FaultyController(inner, [Fault("mu-noise", 0.3)], seed=1).reset(course, [])
+    FaultyController(inner, [Fault("mu-noise", 0.3)], seed=1).reset(course.robot_map(), [])
     x = np.linspace(0.0, 8.0, 20000)
     sensed = inner.course.friction_at(x, np.zeros_like(x))
     log_ratio = np.log(sensed / 0.2)

@@ -97,3 +97,15 @@ def test_the_runtime_never_imports_jax(module: str, path: Path) -> None:
         return
     jax = [m for _, m in _imports(path) if m.split(".")[0] in ("jax", "jaxlib", "optax", "equinox")]
     assert not jax, jax
+
+
+GROUND = "terrain_speed.world.course"  # the built course, whose friction is the ground's
+
+
+@pytest.mark.parametrize(("module", "path"), _modules(), ids=lambda m: str(m))
+def test_controllers_never_see_the_ground(module: str, path: Path) -> None:
+    """The planner and the baselines get a `CourseMap` (what the robot is told); the module
+    with the ground's friction is not theirs to import."""
+    if _layer(module) not in ("control", "planning"):
+        return
+    assert GROUND not in [m for _, m in _imports(path)]

@@ -104,7 +104,7 @@ SEED_PROVENANCE = {
     "ramp": "a42e7addd474067b",
     "stopping": "6d1dc7cda95762d0",
     "patch": "09db848dfdd63d45",
-    "arc": "3a75a38701dbdc13",
+    "arc": "4dec2f01d783aa4f",  # the extended arc grid (the arc-speed table's data)
 }
 
 

@@ -11,7 +11,7 @@ import math
 
 from terrain_speed.control.controller import Observation
 from terrain_speed.vehicle.pursuit import PursuitParams, yaw_rate_radps
-from terrain_speed.world.course import Course
+from terrain_speed.world.course_map import CourseMap
 from terrain_speed.world.geometry import ResampledPath
 
 
@@ -29,7 +29,7 @@ class ConstantSpeed:
         self.halted: str | None = None
         self._paths: list[ResampledPath] = []
 
-    def reset(self, course: Course, paths: list[ResampledPath]) -> None:
+    def reset(self, course: CourseMap, paths: list[ResampledPath]) -> None:
         """Starts on the shortest path (or the named one)."""
         self._paths = paths
         names = [p.name for p in course.paths]
@@ -92,7 +92,7 @@ class CurvatureRegulated:
         self.halted: str | None = None
         self._paths: list[ResampledPath] = []
 
-    def reset(self, course: Course, paths: list[ResampledPath]) -> None:
+    def reset(self, course: CourseMap, paths: list[ResampledPath]) -> None:
         """Starts on the shortest path."""
         self._paths = paths
         self.active_path = course.by_priority()[0]

@@ -8,7 +8,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Protocol
 
-from terrain_speed.world.course import Course
+from terrain_speed.world.course_map import CourseMap
 from terrain_speed.world.geometry import ResampledPath
 
 CONTROL_RATE_HZ = 50.0  # the loop calls a controller this often (a Jackal's cmd_vel rate)
@@ -35,6 +35,9 @@ class Controller(Protocol):
     active_path: int  # index into course.paths of the path being followed
     halted: str | None  # set when the controller has decided to stop for good, with why
 
-    def reset(self, course: Course, paths: list[ResampledPath]) -> None: ...
+    def reset(self, course: CourseMap, paths: list[ResampledPath]) -> None:
+        """Starts a run on `course` (what the robot is told, never the ground's friction)
+        along its resampled `paths`."""
+        ...
 
     def __call__(self, obs: Observation) -> tuple[float, float]: ...

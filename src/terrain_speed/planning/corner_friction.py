@@ -18,7 +18,7 @@ import shapely
 from terrain_speed.control.speed_interface import SpeedModels
 from terrain_speed.planning.settings import VEHICLE_HALF_LENGTH_M, VEHICLE_TRACK_M, PlannerParams
 from terrain_speed.planning.turn_speed import TurnSpeeds
-from terrain_speed.world.course import Course
+from terrain_speed.world.course_map import CourseMap
 from terrain_speed.world.geometry import ResampledPath
 
 MU_TOL = 1e-6  # frictions that agree to this share are one surface
@@ -43,7 +43,7 @@ def _disc_offsets(reach_m: float) -> tuple[list[float], list[float]]:
 
 
 def corner_mus(
-    course: Course,
+    course: CourseMap,
     mus: np.ndarray,
     path: ResampledPath,
     params: PlannerParams,

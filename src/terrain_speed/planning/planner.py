@@ -58,7 +58,7 @@ from terrain_speed.planning.trace import (
 )
 from terrain_speed.planning.turn_speed import TurnSpeeds
 from terrain_speed.vehicle.pursuit import yaw_rate_radps
-from terrain_speed.world.course import Course
+from terrain_speed.world.course_map import CourseMap
 from terrain_speed.world.geometry import ResampledPath
 
 MIN_CORRIDOR_M = 0.05  # the flat model is never asked for a narrower corridor
@@ -73,11 +73,11 @@ class AdaptivePlanner:
         self.params = params or PlannerParams()
         self.active_path = 0
         self.halted: str | None = None
-        self._course: Course | None = None
+        self._course: CourseMap | None = None
         self._trace = DecisionTrace()
 
     # --- Controller protocol ---------------------------------------------------------------
-    def reset(self, course: Course, paths: list[ResampledPath]) -> None:
+    def reset(self, course: CourseMap, paths: list[ResampledPath]) -> None:
         """Senses every path's terrain, refuses unvouched turns, and ranks the paths."""
         p, models = self.params, MemoModels(self.models)
         self._course = course
@@ -90,13 +90,13 @@ class AdaptivePlanner:
         self.active_path = priority[0]
         self.halted = None
         names = [path.name for path in course.paths]
-        clearance = p.sensing.wall_clearance_m if course.spec.walls else 0.0
+        clearance = p.sensing.wall_clearance_m if course.walls else 0.0
         # The flat model is asked for the room the vehicle's centre has.
         self.delta_flat_m = max(MIN_CORRIDOR_M, course.deviation_m - clearance)
         self._trace = trace = DecisionTrace()
         speeds = self._speeds = TurnSpeeds(models, p, self.delta_flat_m)
 
-        def judged_turn_mus(c: Course, under: Any, path: ResampledPath) -> Any:
+        def judged_turn_mus(c: CourseMap, under: Any, path: ResampledPath) -> Any:
             return turn_mus(corner_mus(c, under, path, p, speeds), path.s_m, models)
 
         terrains = self._terrains = sense_paths(course, paths, models, p, judged_turn_mus)

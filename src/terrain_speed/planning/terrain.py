@@ -17,7 +17,7 @@ import numpy as np
 
 from terrain_speed.control.speed_interface import SpeedModels
 from terrain_speed.planning.settings import VEHICLE_HALF_LENGTH_M, VEHICLE_TRACK_M, PlannerParams
-from terrain_speed.world.course import Course
+from terrain_speed.world.course_map import CourseMap
 from terrain_speed.world.geometry import ResampledPath
 
 SPLIT_MU_RATIO = 2.0  # one track on this many times the other's friction: split mu
@@ -64,7 +64,7 @@ class PathTerrain:
 
 
 def track_friction(
-    course: Course, x_m: np.ndarray, y_m: np.ndarray, heading_rad: np.ndarray
+    course: CourseMap, x_m: np.ndarray, y_m: np.ndarray, heading_rad: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Returns the friction under the left and the right track (half the effective track
     either side of the points, across `heading_rad`)."""
@@ -73,7 +73,7 @@ def track_friction(
     return course.friction_at(x_m + nx, y_m + ny), course.friction_at(x_m - nx, y_m - ny)
 
 
-def split_mu_at(course: Course, x_m: float, y_m: float, yaw_rad: float) -> bool:
+def split_mu_at(course: CourseMap, x_m: float, y_m: float, yaw_rad: float) -> bool:
     """Returns whether the friction under the two tracks differs by `SPLIT_MU_RATIO`."""
     left, right = track_friction(course, np.array(x_m), np.array(y_m), np.array(yaw_rad))
     return bool(max(left, right) >= SPLIT_MU_RATIO * min(left, right))
@@ -107,7 +107,7 @@ def bends(path: ResampledPath, window: int = 2) -> tuple[np.ndarray, np.ndarray]
     return radius, np.where(straight, 0.0, np.sign(turn))
 
 
-def sense_ramps(course: Course, k: int, path: ResampledPath, mu: np.ndarray) -> list[RampAhead]:
+def sense_ramps(course: CourseMap, k: int, path: ResampledPath, mu: np.ndarray) -> list[RampAhead]:
     """Returns the ramps of path k with the lowest centre-line mu on each."""
     out = []
     for j, r in enumerate(course.paths[k].ramps):
@@ -133,11 +133,11 @@ def point_decels(
     return np.array([rate[m] for m in low.tolist()])
 
 
-CornerMus = Callable[[Course, np.ndarray, ResampledPath], np.ndarray]
+CornerMus = Callable[[CourseMap, np.ndarray, ResampledPath], np.ndarray]
 
 
 def sense_paths(
-    course: Course,
+    course: CourseMap,
     paths: list[ResampledPath],
     models: SpeedModels,
     params: PlannerParams,

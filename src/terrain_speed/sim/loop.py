@@ -326,7 +326,7 @@ class Simulation:
     def run(self, controller: Controller, initial_speed_mps: float = 0.0) -> RunResult:
         """Runs `controller` from the start until goal, abort or timeout."""
         self.reset(initial_speed_mps)
-        controller.reset(self.course, self.paths)
+        controller.reset(self.course.robot_map(), self.paths)
         progress = _Progress(self.paths, controller.active_path, self.loop.stall_min_progress_m)
         limits = self._limits()
         t0 = time.perf_counter()

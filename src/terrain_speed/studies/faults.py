@@ -10,14 +10,13 @@ A fault spec is 'KIND=LEVEL' (the `--fault` flag):
 | odom-dropout | share of stale ticks, 0-0.95 | the pose freezes for stretches of 0.5 s         |
 | motor-loss   | share of torque lost, 0-1    | front-left wheel's torque limit x (1 - LEVEL)   |
 
-How each reaches the controller (sim.py is untouched):
+How each reaches the controller (the simulation is untouched):
 
-- Friction faults: the controller reads mu from the Course it gets in `reset`. For mu-bias it
-  gets a real Course rebuilt with every friction (floor and zones) multiplied by LEVEL and
-  clipped to the format's [MU_MIN, MU_MAX], so `friction_at`, `spec.friction` and
-  `spec.zones` agree. For mu-noise it gets a `SensedCourse` proxy whose `friction_at` adds
-  fresh noise to every reading (clipped likewise); everything else is the true course, so a
-  planner must read mu through `friction_at` to see the noise. The physics keeps true mu.
+- Friction faults perturb the robot's map, never the ground: the controller reads mu from the
+  `CourseMap` it gets in `reset`. For mu-bias it gets the map with every known friction
+  (floor and zones) multiplied by LEVEL and clipped to the format's [MU_MIN, MU_MAX]; for
+  mu-noise a `SensedMap` proxy whose `friction_at` adds fresh noise to every reading (clipped
+  likewise; unknown stays unknown). The physics keeps the ground's mu.
 - Odometry faults: `__call__` hands the inner controller a `FaultyObservation` whose pose is
   perturbed or stale, with `path_index` and `deviation_m` recomputed from that pose (what
   the robot would believe) and `pose_age_s`, the age of the pose, so a planner can slow down
@@ -37,8 +36,8 @@ import numpy as np
 
 from terrain_speed.control.controller import Controller, Observation
 from terrain_speed.sim.loop import Simulation
-from terrain_speed.world.course import Course, build_course
-from terrain_speed.world.course_schema import MU_MAX, MU_MIN, parse_course
+from terrain_speed.world.course_map import CourseMap
+from terrain_speed.world.course_schema import MU_MAX, MU_MIN
 from terrain_speed.world.geometry import ResampledPath
 
 # kind -> (lowest LEVEL, highest LEVEL, what LEVEL is)
@@ -106,19 +105,16 @@ def _clip_mu(mu: np.ndarray) -> np.ndarray:
     return np.clip(mu, MU_MIN, MU_MAX)
 
 
-def biased_course(course: Course, factor: float) -> Course:
-    """Returns `course` with every friction multiplied by `factor` (clipped to the format)."""
-    data = course.spec.model_dump()
-    data["friction"] = float(_clip_mu(np.asarray(data["friction"] * factor)))
-    for zone in data["zones"]:
-        zone["friction"] = float(_clip_mu(np.asarray(zone["friction"] * factor)))
-    return build_course(parse_course(data, source=f"{course.name} (mu-bias {factor:g})"))
+def biased_map(course: CourseMap, factor: float) -> CourseMap:
+    """Returns the map with every known friction multiplied by `factor` (clipped to the
+    format's range)."""
+    return course.with_friction(course.friction.scaled(factor, MU_MIN, MU_MAX))
 
 
-class SensedCourse:
-    """A course whose `friction_at` readings carry log-normal noise; all else is the course."""
+class SensedMap:
+    """A map whose `friction_at` readings carry log-normal noise; all else is the map."""
 
-    def __init__(self, course: Course, log_std: float, rng: np.random.Generator):
+    def __init__(self, course: CourseMap, log_std: float, rng: np.random.Generator):
         self._course = course
         self._log_std = log_std
         self._rng = rng
@@ -178,15 +174,15 @@ class FaultyController:
         self._hint = -1
         self._hint_path = -1
 
-    def reset(self, course: Course, paths: list[ResampledPath]) -> None:
+    def reset(self, course: CourseMap, paths: list[ResampledPath]) -> None:
         """Resets the fault state and hands the inner controller the course as sensed."""
         self._reset_state()
         self._paths = paths
         sensed: Any = course
         if "mu-bias" in self.faults:
-            sensed = biased_course(course, self.faults["mu-bias"])
+            sensed = biased_map(course, self.faults["mu-bias"])
         if "mu-noise" in self.faults:
-            sensed = SensedCourse(sensed, self.faults["mu-noise"], self._mu_rng)
+            sensed = SensedMap(sensed, self.faults["mu-noise"], self._mu_rng)
         self.inner.reset(sensed, paths)
 
     def __call__(self, obs: Observation) -> tuple[float, float]:

@@ -14,18 +14,20 @@ from pathlib import Path
 
 import numpy as np
 import shapely
-from shapely.geometry import Polygon
 
+from terrain_speed.world.course_map import CourseMap, by_priority
 from terrain_speed.world.course_path import CoursePath, course_path
 from terrain_speed.world.course_schema import (
     MU_MAX,
     MU_MIN,
     RAMP_ANGLE_MAX_RAD,
+    UNKNOWN,
     CourseError,
     CourseSpec,
     load_course_spec,
     parse_course,
 )
+from terrain_speed.world.friction_map import FrictionMap
 from terrain_speed.world.ground import ground_problems
 
 # The names other modules have always imported from here.
@@ -73,21 +75,22 @@ class Course:
 
     def by_priority(self) -> list[int]:
         """Returns path indices, shortest first (the paper's cost: distance)."""
-        return sorted(range(len(self.paths)), key=lambda i: (self.paths[i].length_m, i))
+        return by_priority(self.paths)
+
+    def robot_map(self) -> CourseMap:
+        """Returns what a controller is told: the paths, delta, walls and the file's `map`
+        section (absent: the ground's friction itself)."""
+        friction = FrictionMap.robot_of(self.spec)
+        return CourseMap(self.name, self.paths, self.deviation_m, self.spec.walls, friction)
 
     def corridor(self) -> shapely.Geometry:
         """Returns the union of every path's delta-corridor (where the vehicle may be)."""
         return shapely.union_all([p.line().buffer(self.deviation_m) for p in self.paths])
 
     def friction_at(self, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
-        """Returns mu at the given points (later zones lie on top of earlier ones)."""
-        x = np.asarray(x_m, dtype=float)
-        y = np.asarray(y_m, dtype=float)
-        mu = np.full(np.broadcast(x, y).shape, self.spec.friction)
-        for zone in self.spec.zones:
-            inside = shapely.contains_xy(Polygon(zone.polygon), x, y)
-            mu = np.where(inside, zone.friction, mu)
-        return mu
+        """Returns the ground's mu at the given points (the physics'; later zones lie on top
+        of earlier ones)."""
+        return FrictionMap.ground_of(self.spec).friction_at(x_m, y_m)
 
     def max_elevation_m(self) -> float:
         """Returns the highest ground on any path."""
@@ -102,6 +105,10 @@ class Course:
             data["friction"] = friction
             for zone in data["zones"]:
                 zone["friction"] = friction
+            if data.get("map") is not None:  # what the robot knows follows; unknowns stay
+                for surface in [data["map"], *data["map"]["zones"]]:
+                    if surface["friction"] != UNKNOWN:
+                        surface["friction"] = friction
         if deviation_m is not None:
             data["deviation_m"] = deviation_m
         source = f"{self.name} (overridden)"

@@ -17,10 +17,16 @@ Format (extend it, never break it)::
         ramps: [{at_m: 6.0, length_m: 3.0, angle_rad: 0.4}]
     zones:
       - {friction: 0.05, polygon: [[2, -3], [10, -3], [10, 3], [2, 3]]}
+    map:                     # optional: what the robot is told (absent: the ground itself)
+      friction: 0.5          # or: unknown
+      zones:                 # surfaces the robot can see; friction may be unknown
+        - {friction: unknown, polygon: [[2, -3], [10, -3], [10, 3], [2, 3]]}
 
 `at_m` is the arc length (in the x-y plane) where the ramp starts; `length_m` is measured
 along the slope, so a ramp covers `length_m * cos(angle_rad)` of the path and rises
-`length_m * sin(angle_rad)`. Zones listed later lie on top of earlier ones.
+`length_m * sin(angle_rad)`. Zones listed later lie on top of earlier ones. `friction` and
+`zones` are the ground the physics simulates; `map` is the robot's prior, which may miss a
+zone, misstate a friction or leave it `unknown` (`friction_map.FrictionMap`).
 
 The geometry built from a valid file (paths, elevation, raised ground) is `course.Course`.
 """
@@ -29,7 +35,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import pydantic
@@ -125,6 +131,24 @@ class ZoneSpec(BaseModel):
         return pts
 
 
+UNKNOWN = "unknown"  # a map friction the robot is not told
+MapFriction = Friction | Literal["unknown"]
+
+
+class MapZoneSpec(ZoneSpec):
+    """A surface on the robot's map: a polygon whose friction may be `unknown`."""
+
+    friction: MapFriction  # type: ignore[assignment]
+
+
+class MapSpec(BaseModel):
+    """The robot's friction map: a floor and surfaces (polygons), each mu or `unknown`."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    friction: MapFriction
+    zones: list[MapZoneSpec] = Field(default_factory=list)
+
+
 class CourseSpec(BaseModel):
     """A course file as validated data (the public YAML contract)."""
 
@@ -136,6 +160,7 @@ class CourseSpec(BaseModel):
     start_elevation_m: Num = Field(default=0.0, ge=0.0, le=20.0, allow_inf_nan=False)
     paths: list[PathSpec] = Field(min_length=1)
     zones: list[ZoneSpec] = Field(default_factory=list)
+    map: MapSpec | None = None
 
     @model_validator(mode="after")
     def _geometry(self) -> CourseSpec:

@@ -233,7 +233,7 @@ def observation(
     i = path.nearest_index(x, y) if math.isfinite(x) and math.isfinite(y) else 0
     if pose_age_s is None:
         return Observation(t, x, y, 0.0, yaw, v, i, 0.0)
-    return FaultyObservation(t, x, y, 0.0, yaw, v, i, 0.0, pose_age_s)
+    return FaultyObservation(t, x, y, 0.0, yaw, v, i, 0.0, pose_age_s=pose_age_s)
 
 
 def command_at(

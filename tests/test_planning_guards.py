@@ -269,7 +269,7 @@ def _seen(
 ) -> Observation:
     if age is None:
         return Observation(0.0, x, 0.0, 0.0, yaw, v, index, 0.0)  # type: ignore[arg-type]
-    return FaultyObservation(0.0, x, 0.0, 0.0, yaw, v, index, 0.0, age)  # type: ignore[arg-type]
+    return FaultyObservation(0.0, x, 0.0, 0.0, yaw, v, index, 0.0, pose_age_s=age)  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize(

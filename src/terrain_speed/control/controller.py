@@ -27,6 +27,13 @@ class Observation:
     speed_mps: float  # forward speed along the body x axis
     path_index: int  # nearest resampled point on the active path
     deviation_m: float  # distance to the active path
+    # Beyond the pose (`sim.sensors` gives each its noise): the wheel encoders, the IMU in
+    # the body frame (x forward, y left, z up), and the command applied over the last tick.
+    wheel_speeds_radps: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # FL FR RL RR
+    gyro_radps: tuple[float, float, float] = (0.0, 0.0, 0.0)  # angular velocity
+    accel_mps2: tuple[float, float, float] = (0.0, 0.0, 0.0)  # specific force (rest: +g on z)
+    cmd_speed_mps: float = 0.0  # after the vehicle's limits
+    cmd_yaw_rate_radps: float = 0.0
 
 
 class Controller(Protocol):

@@ -16,6 +16,7 @@ import numpy as np
 
 from terrain_speed.control.controller import CONTROL_RATE_HZ, Controller, Observation
 from terrain_speed.sim.scene import PhysicsParams, build_model
+from terrain_speed.sim.sensors import SensorParams, Sensors
 from terrain_speed.vehicle.jackal import WHEEL_NAMES, VehicleParams
 from terrain_speed.world.course import Course
 from terrain_speed.world.course_schema import CourseError
@@ -117,6 +118,22 @@ TRACE_KEYS = (
     "deviation_m",
     "progress_m",
     "path",
+    # The chassis orientation (quaternion, world frame) and what the sensors read (noisy):
+    # everything a log of the run needs (`reporting`), recorded as the run goes.
+    "qw",
+    "qx",
+    "qy",
+    "qz",
+    "wheel_fl_radps",
+    "wheel_fr_radps",
+    "wheel_rl_radps",
+    "wheel_rr_radps",
+    "gyro_x_radps",
+    "gyro_y_radps",
+    "gyro_z_radps",
+    "accel_x_mps2",
+    "accel_y_mps2",
+    "accel_z_mps2",
 )
 
 
@@ -247,6 +264,7 @@ class Simulation:
         vehicle: VehicleParams | None = None,
         physics: PhysicsParams | None = None,
         loop: LoopParams | None = None,
+        sensors: SensorParams | None = None,
     ):
         self.course = course
         self.vehicle = vehicle or VehicleParams()
@@ -273,6 +291,7 @@ class Simulation:
         self._qvel_root = self.data.qvel[root.dofadr[0] : root.dofadr[0] + 6]
         self._wheel_dofs = [m.joint(f"{w}_axle").dofadr[0] for w in WHEEL_NAMES]
         self._wall_adr = int(m.sensor("wall_contact").adr[0])
+        self.sensors = Sensors(m, self.data, self._wheel_dofs, sensors or SensorParams())
 
     # --- named read-outs -------------------------------------------------------------------
     def pose(self) -> tuple[float, float, float, float]:
@@ -315,6 +334,7 @@ class Simulation:
     def reset(self, initial_speed_mps: float = 0.0) -> None:
         """Puts the vehicle at the start, rolling forward at `initial_speed_mps`."""
         mujoco.mj_resetData(self.model, self.data)
+        self.sensors.reset()
         if initial_speed_mps:
             _, _, _, yaw = self.pose()
             self._qvel_root[0] = initial_speed_mps * math.cos(yaw)
@@ -392,7 +412,9 @@ class Simulation:
         v_lim, w_lim = lim.top_speed_mps, lim.yaw_rate_limit_radps
         rec = self.loop.record_traces
         rows: list[tuple[float, ...]] = []
+        read_sensors = self.sensors.read
         tick = 0
+        v = w = 0.0  # the command applied over the last tick
         while True:
             t = d.time
             x, y, z, qw, qx, qy, qz = qpos.tolist()
@@ -409,7 +431,9 @@ class Simulation:
                 + vy * 2.0 * (qx * qy + qw * qz)
                 + vz * 2.0 * (qx * qz - qw * qy)
             )
-            v_cmd, w_cmd = controller(Observation(t, x, y, z, yaw, speed, progress.hint, dev))
+            wheels, gyro, accel = read_sensors()
+            obs = Observation(t, x, y, z, yaw, speed, progress.hint, dev, wheels, gyro, accel, v, w)
+            v_cmd, w_cmd = controller(obs)
             ending = lim.after_command(controller.halted, speed, tick - progress.best_tick)
             if ending is not None:
                 return ending, tick, rows
@@ -419,6 +443,7 @@ class Simulation:
             wl, wr = (v - half_track * w) * inv_r, (v + half_track * w) * inv_r
             ctrl[:] = (wl, wr, wl, wr)  # WHEEL_NAMES order: FL, FR, RL, RR
             if rec:
-                rows.append((t, x, y, z, yaw, speed, v_cmd, w_cmd, dev, along, progress.active))
+                rows.append((t, x, y, z, yaw, speed, v_cmd, w_cmd, dev, along, progress.active,
+                             qw, qx, qy, qz, *wheels, *gyro, *accel))  # fmt: skip
             step(m, d, nstep)
             tick += 1

@@ -258,6 +258,11 @@ def build_spec(
     sensor.reftype = mujoco.mjtObj.mjOBJ_BODY
     sensor.refname = "walls"
     sensor.intprm = [1, 0, 1]  # data="found", reduce none, num=1
+    for name, kind in (("imu_gyro", mujoco.mjtSensor.mjSENS_GYRO),
+                       ("imu_accel", mujoco.mjtSensor.mjSENS_ACCELEROMETER)):  # fmt: skip
+        imu = spec.add_sensor(name=name, type=kind)  # the chassis IMU (body frame)
+        imu.objtype = mujoco.mjtObj.mjOBJ_SITE
+        imu.objname = "imu"
     return spec
 
 

@@ -222,17 +222,18 @@ class FaultyController:
             self._held = (t, x, y, obs.z_m, yaw)
         t_pose, x, y, z, yaw = self._held
         odometry_faulty = "odom-noise" in self.faults or "odom-dropout" in self.faults
-        if not self._paths or not odometry_faulty:
-            return FaultyObservation(
-                t, x, y, z, yaw, obs.speed_mps, obs.path_index, obs.deviation_m, t - t_pose
-            )
-        active = self.inner.active_path
-        path = self._paths[active]
-        if active != self._hint_path:
-            self._hint, self._hint_path = -1, active
-        self._hint = path.nearest_index(x, y, self._hint)
-        dev = path.distance_m(x, y, self._hint)
-        return FaultyObservation(t, x, y, z, yaw, obs.speed_mps, self._hint, dev, t - t_pose)
+        index, dev = obs.path_index, obs.deviation_m
+        if self._paths and odometry_faulty:
+            active = self.inner.active_path
+            path = self._paths[active]
+            if active != self._hint_path:
+                self._hint, self._hint_path = -1, active
+            self._hint = index = path.nearest_index(x, y, self._hint)
+            dev = path.distance_m(x, y, self._hint)
+        return FaultyObservation(
+            t, x, y, z, yaw, obs.speed_mps, index, dev, obs.wheel_speeds_radps, obs.gyro_radps,
+            obs.accel_mps2, obs.cmd_speed_mps, obs.cmd_yaw_rate_radps, t - t_pose,
+        )  # fmt: skip
 
 
 def apply_motor_loss(sim: Simulation, level: float, wheel: str = MOTOR_LOSS_WHEEL) -> None:

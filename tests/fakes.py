@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 from terrain_speed.control.controller import Observation
 from terrain_speed.control.speed_interface import SpeedPrediction
 from terrain_speed.planning import AdaptivePlanner, params_with
@@ -103,6 +105,21 @@ class SimpleModels(AnalyticModels):
         return SpeedPrediction(2.0, 2.0, 0.0)
 
 
+class ArcModels(AnalyticModels):
+    """With an arc table that vouches for `arc_mps` on every bend of radius R >= 1 m (a
+    stand-in for the arc trials' table; nan tighter)."""
+
+    def __init__(self, arc_mps: float = 1.97):
+        super().__init__()
+        self.arc_mps = arc_mps
+
+    def arc_max_speed_many(
+        self, turn_rads: np.ndarray, mus: np.ndarray, radii_m: np.ndarray, delta_m: float
+    ) -> np.ndarray:
+        r = np.asarray(radii_m, dtype=float)
+        return np.where(r >= 1.0, self.arc_mps, np.nan)
+
+
 class NarrowBandModels(AnalyticModels):
     """Climbs need at least 1.5 m/s but flip above 1.0 m/s: an empty safe band."""
 
@@ -180,6 +197,10 @@ class OneQueryAtATime:
 
 
 # --- courses -------------------------------------------------------------------------------
+# The paper's routing (the shortest path first): tests of replanning start on that path.
+SHORTEST_FIRST = params_with(["routing.cost=distance"])
+
+
 def course_of(
     paths: list[dict], mu: float = 1.0, delta: float = 1.0, walls: bool = False
 ) -> Course:

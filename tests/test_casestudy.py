@@ -68,7 +68,8 @@ def test_variants_are_overrides(base):
     ],
 )
 def test_adaptive_succeeds_and_replans_where_ramps_are_untraversable(base, mu, variant, path):
-    cell = run_cell(base, VARIANTS[variant], mu, "adaptive", AnalyticModels())
+    # The paper's routing: the shortest path first, replanned when a ramp blocks it.
+    cell = run_cell(base, VARIANTS[variant], mu, "adaptive_shortest", AnalyticModels())
     r = cell.result
     assert r is not None and r.success, r.abort_reason if r else "no run"
     assert not (r.flipped or r.stalled or r.wall_contact)
@@ -137,7 +138,9 @@ def test_learned_adaptive_climbs_ramp_b_without_flipping_at_mu_1(base, learned):
     # maximum the planner arrived at ~1.9 m/s and flipped. Both reaction rules bound it.
     course = with_variant(base, VARIANTS["walls"], 1.0)
     for rule in ("envelope", "table"):
-        planner = AdaptivePlanner(learned, params_with([f"reaction.rule={rule}"]))
+        # The paper's routing takes main, over both ramps (routing by time goes around).
+        params = params_with([f"reaction.rule={rule}", "routing.cost=distance"])
+        planner = AdaptivePlanner(learned, params)
         r = Simulation(course).run(planner)
         assert r.success and not r.flipped, (rule, r.abort_reason)
         assert r.path_taken == "main"

@@ -9,7 +9,15 @@ import math
 
 import numpy as np
 import pytest
-from fakes import STRAIGHT, AnalyticModels, BrokenModels, course_of, observation, reset_planner
+from fakes import (
+    SHORTEST_FIRST,
+    STRAIGHT,
+    AnalyticModels,
+    BrokenModels,
+    course_of,
+    observation,
+    reset_planner,
+)
 
 from terrain_speed.planning import AdaptivePlanner, PlannerParams, params_with
 from terrain_speed.planning.trace import BOUND_DOWNHILL, BOUND_FALLBACK, BOUND_HALT
@@ -171,10 +179,10 @@ def test_replanned_run_in_mujoco_records_the_switch():
         mu=0.5,
     )
     # mu = 0.5 > 1.1 tan(0.4) = 0.46: traversable, no replanning.
-    r_ok = Simulation(course).run(AdaptivePlanner(AnalyticModels()))
+    r_ok = Simulation(course).run(AdaptivePlanner(AnalyticModels(), SHORTEST_FIRST))
     assert r_ok.success and r_ok.replans == 0 and r_ok.path_taken == "main"
     slippery = course.with_overrides(friction=0.09)
-    r = Simulation(slippery).run(AdaptivePlanner(AnalyticModels()))
+    r = Simulation(slippery).run(AdaptivePlanner(AnalyticModels(), SHORTEST_FIRST))
     assert r.success, r.abort_reason
     assert r.replans == 1 and r.path_taken == "detour"
     assert r.traces["z_m"].max() < 0.3  # never climbed the ramp

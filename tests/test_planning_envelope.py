@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from fakes import (
     AnalyticModels,
+    ArcModels,
     command_at,
     course_of,
     envelope_at,
@@ -106,15 +107,17 @@ def _bend_course(kind: str):  # type: ignore[no-untyped-def]
     [("arc", 22.0, 0.0, True), ("arc", 22.0, 0.3, False), ("corner", 19.5, 0.0, False),
      ("sine", 22.0, 0.0, False)],
 )  # fmt: skip
-def test_arc_speed_takes_an_arc_at_its_friction_limit_and_nothing_else(kind, at_m, off_rad, faster):
-    # On the 8 m arc the analytic flat speeds of the turn still to come bind at 1.89 m/s;
-    # the arc's friction limit sqrt(mu g R) is 1.98 m/s, so with arc_speed nothing binds
-    # below the top speed. A sharp corner, a heading off the path (a turn of its own) and
-    # tight bends both ways keep the corner's speed.
+def test_arc_speed_takes_an_arc_at_the_arc_tables_speed_and_nothing_else(
+    kind, at_m, off_rad, faster
+):
+    # On the 8 m arc the analytic flat speeds of the turn still to come bind at 1.89 m/s; the
+    # arc table (here: 1.97 m/s on every bend of 1 m or more) takes over on the arc. A sharp
+    # corner, a heading off the path (a turn of its own) and a sine's bends both ways (the
+    # tightest 0.8 m, with a bend the other way before it) keep the sharp corner's speed.
     course = _bend_course(kind)
     commands = []
     for arc_speed in (False, True):
-        planner = AdaptivePlanner(AnalyticModels(), params_with([f"arc_speed={arc_speed}"]))
+        planner = AdaptivePlanner(ArcModels(1.97), params_with([f"arc_speed={arc_speed}"]))
         (path,) = reset_planner(planner, course)
         planner.rolling_start(2.0)
         i = int(np.searchsorted(path.s_m, at_m))
@@ -123,7 +126,7 @@ def test_arc_speed_takes_an_arc_at_its_friction_limit_and_nothing_else(kind, at_
         commands.append(speed)
     assert commands[0] < 1.9
     if faster:
-        assert commands[1] == pytest.approx(2.0)
+        assert commands[1] == pytest.approx(1.97)
     else:
         assert commands[1] == pytest.approx(commands[0])
 

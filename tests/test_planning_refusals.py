@@ -6,7 +6,14 @@ from __future__ import annotations
 import math
 
 import pytest
-from fakes import AnalyticModels, SparseIceModels, course_of, observation, reset_planner
+from fakes import (
+    SHORTEST_FIRST,
+    AnalyticModels,
+    SparseIceModels,
+    course_of,
+    observation,
+    reset_planner,
+)
 
 from terrain_speed.planning import AdaptivePlanner
 from terrain_speed.planning.refusals import UnvouchedStretch, first_refused
@@ -134,7 +141,7 @@ def test_an_unvouched_turn_is_replanned_around():
         "paths": [{"name": "main", "waypoints": ICE_TURN}, {"name": "wide", "waypoints": wide}],
     }
     course = build_course(parse_course(spec))
-    planner = AdaptivePlanner(SparseIceModels())
+    planner = AdaptivePlanner(SparseIceModels(), SHORTEST_FIRST)
     paths = reset_planner(planner, course)
     assert course.by_priority()[0] == 0
     v, _ = planner(observation(0.0, 0.0, 0.0, paths[0]))

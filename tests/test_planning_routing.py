@@ -5,7 +5,14 @@ from __future__ import annotations
 
 import math
 
-from fakes import AnalyticModels, FlakyRampModels, course_of, observation, reset_planner
+from fakes import (
+    SHORTEST_FIRST,
+    AnalyticModels,
+    FlakyRampModels,
+    course_of,
+    observation,
+    reset_planner,
+)
 
 from terrain_speed.control.controller import Observation
 from terrain_speed.planning import AdaptivePlanner, params_with
@@ -37,7 +44,7 @@ def test_replans_to_the_next_path_by_priority_when_a_ramp_is_untraversable():
     # The paper's route cost (distance, the default): start on the shortest path, switch
     # on sensing.
     course = _blocked_main_course()
-    planner = AdaptivePlanner(AnalyticModels())
+    planner = AdaptivePlanner(AnalyticModels(), SHORTEST_FIRST)
     paths = reset_planner(planner, course)
     assert course.by_priority() == [0, 2, 1]
     assert planner.active_path == 0
@@ -97,7 +104,7 @@ def test_a_switch_at_speed_onto_a_path_at_an_angle_brakes_first():
         ],
         mu=0.09,
     )
-    planner = AdaptivePlanner(AnalyticModels())
+    planner = AdaptivePlanner(AnalyticModels(), SHORTEST_FIRST)
     paths = reset_planner(planner, course)
     v, _ = planner(observation(0.0, 0.0, 0.0, paths[0], v=1.5))
     trace = planner.decision_trace()
@@ -115,7 +122,7 @@ def test_halts_when_no_path_within_half_delta():
         ],
         mu=0.09,
     )
-    planner = AdaptivePlanner(AnalyticModels())
+    planner = AdaptivePlanner(AnalyticModels(), SHORTEST_FIRST)
     paths = reset_planner(planner, course)
     # At x = 3 m the other path is 3 m away (> delta/2 = 0.5 m): switching would violate delta.
     v, _ = planner(observation(3.0, 0.0, 0.0, paths[0], v=1.0))

@@ -119,7 +119,8 @@ def test_seed_provenance_hashes_are_pinned():
 
 def test_every_kind_is_registered_once_with_its_own_grid_and_columns():
     assert KINDS == tuple(TRIAL_KINDS) == ("flat", "ramp", "stopping", "patch", "arc")
-    assert MODEL_KINDS == ("flat", "ramp", "stopping") and PRESETS == ("seed", "paper", "quick")
+    assert MODEL_KINDS == ("flat", "ramp", "stopping", "arc")
+    assert PRESETS == ("seed", "paper", "quick")
     for name, kind in TRIAL_KINDS.items():
         assert kind.name == name
         grid = load_grid(name, preset="quick")
@@ -200,7 +201,7 @@ def test_a_patch_sweep_runs_every_trial_of_its_grid(tmp_path):
 def test_an_arc_sweep_runs_every_trial_of_its_grid(tmp_path):
     grid = load_grid("arc", preset="quick")
     summary = run_sweep("arc", grid, tmp_path, SweepSettings(workers=1, progress=False))
-    assert summary.ran == len(grid.trials()) == 6 and "arc" not in MODEL_KINDS
+    assert summary.ran == len(grid.trials()) == 6 and "arc" in MODEL_KINDS
     table, _ = load_sweep(tmp_path, "arc")
     assert set(table.schema.names) >= {*TRIAL_KINDS["arc"].input_columns, "seed", "max_deviation_m"}
     rows = {(r["radius_m"], r["speed_mps"]): r for r in table.to_pylist()}

@@ -46,7 +46,9 @@ def run(
     delta: float | None = typer.Option(None, help="Override the allowed deviation, m."),
     models: Path | None = typer.Option(None, help="Models directory (default: packaged set)."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    plot: Path | None = typer.Option(None, help="Write the track coloured by speed (PNG)."),
+    plot: Path | None = typer.Option(
+        None, help="Write the track coloured by speed and the speed by bound (PNG)."
+    ),
     fault: list[str] = typer.Option([], help="Inject a fault, KIND=LEVEL (repeatable)."),
     seed: int = typer.Option(0, help="Seed of the injected faults' noise."),
     param: list[str] = typer.Option(
@@ -65,9 +67,9 @@ def run(
         result = _drive(course, controller, faults, seed)
     out = run_summary(course, planner, speed, faults, result)
     if plot is not None:
-        from terrain_speed.reporting.report import save_speed_maps
+        from terrain_speed.reporting.run_figure import save_run_figure
 
-        save_speed_maps(plot, [(planner, course, result)], f"{course.name}, mu={out['mu']:g}")
+        save_run_figure(plot, course, result, f"{planner} on {course.name}, mu={out['mu']:g}")
     if json_out:
         print_json(out)
         return

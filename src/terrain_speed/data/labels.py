@@ -44,6 +44,7 @@ FLAT_SPEED_MIN_DELTA_M = 0.25
 # Table I of the paper: (mu_min, mu_max, look-ahead); mu_max None is unbounded.
 PAPER_TABLE_I = ((0.2, None, 2.5), (0.04, 0.2, 5.0), (0.009, 0.04, 10.0), (0.0, 0.009, 15.0))
 LOOKAHEAD_ROUND_M = 0.5
+ARC_LABELS = "arc_labels.parquet"
 LOOKAHEAD_RULE = (
     "look-ahead of a mu bin = stopping distance from top speed at the bin's lowest mu "
     "(log-log interpolation between measured mus; the open lowest bin uses the lowest "
@@ -298,12 +299,35 @@ def _source_meta(meta: dict[str, Any], path: Path) -> dict[str, Any]:
     }
 
 
+def arc_labels(rows: Sequence[dict[str, Any]], deltas_m: Sequence[float] = DELTAS_M) -> pa.Table:
+    """Returns max safe speed per (turn, mu, radius, delta) of the arc trials, as
+    `flat_labels` judges the flat ones (radius 0 is the sharp corner)."""
+    groups: dict[tuple[float, float, float], list[dict[str, Any]]] = defaultdict(list)
+    for r in rows:
+        groups[(r["turn_rad"], r["mu"], r["radius_m"])].append(r)
+    out = []
+    for (turn, mu, radius), rs in sorted(groups.items()):
+        run_delta = min(r["delta_m"] for r in rs)
+        speeds = [r["speed_mps"] for r in rs]
+        for d in (d for d in deltas_m if d <= run_delta + 1e-9):
+            ok = [flat_success(r, d) for r in rs]
+            speed = max_safe_speed(speeds, ok)
+            out.append({"turn_rad": turn, "mu": mu, "radius_m": radius, "delta_m": d,
+                        "max_safe_speed_mps": speed, "n_speeds": len(rs)})  # fmt: skip
+    schema = pa.schema(
+        [(c, pa.float64()) for c in ("turn_rad", "mu", "radius_m", "delta_m", "max_safe_speed_mps")]
+        + [("n_speeds", pa.int64())]
+    )
+    return pa.Table.from_pylist(out, schema=schema)
+
+
 def write_labels(data_dir: Path, out_dir: Path) -> LabelsWritten:
     """Derives every label file from the sweeps present in `data_dir` (at least one)."""
     data_dir, out_dir = Path(data_dir), Path(out_dir)
-    present = [k for k in ("flat", "ramp", "stopping") if (data_dir / f"{k}.parquet").exists()]
+    kinds = ("flat", "ramp", "stopping", "arc")
+    present = [k for k in kinds if (data_dir / f"{k}.parquet").exists()]
     if not present:
-        raise StoreError(f"{data_dir}: (directory): no flat, ramp or stopping .parquet sweep")
+        raise StoreError(f"{data_dir}: (directory): no flat, ramp, stopping or arc .parquet sweep")
     files: list[Path] = []
     lookahead = None
     if "flat" in present:
@@ -324,5 +348,11 @@ def write_labels(data_dir: Path, out_dir: Path) -> LabelsWritten:
         lookahead = lookahead_table(table.to_pylist())
         path = out_dir / "lookahead.json"
         write_json(path, {**lookahead, **_source_meta(meta, data_dir / "stopping.parquet")})
+        files.append(path)
+    if "arc" in present:
+        table, meta = load_sweep(data_dir, "arc")
+        path = out_dir / ARC_LABELS
+        meta_out = {**_source_meta(meta, data_dir / "arc.parquet"), "deltas_m": list(DELTAS_M)}
+        write_table(path, arc_labels(table.to_pylist()), meta_out)
         files.append(path)
     return LabelsWritten(files, lookahead)

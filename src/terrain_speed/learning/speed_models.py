@@ -46,6 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from terrain_speed.control.speed_interface import SpeedPrediction, SpeedPredictions
+from terrain_speed.learning.arc_table import ArcTable, ArcTableError, load_arc_table
 from terrain_speed.learning.domain import (
     DOMAIN_TOL,
     check_finite,
@@ -115,8 +116,10 @@ class LearnedSpeedModels:
         lookahead: LookaheadTable,
         settings: UncertaintySettings | None = None,
         source: str = "",
+        arcs: ArcTable | None = None,
     ):
         self.settings = settings or UncertaintySettings()
+        self.arcs = arcs  # the arc trials' table; None: bends are taken as sharp corners
         self.networks = dict(networks)
         self.lookahead = lookahead
         self.source = source
@@ -152,7 +155,11 @@ class LearnedSpeedModels:
         models_dir = Path(models_dir) if models_dir is not None else DEFAULT_MODELS_DIR
         networks, lookahead_sha256 = load_networks(models_dir)
         table = load_lookahead(models_dir / LOOKAHEAD_FILE, expected_sha256=lookahead_sha256)
-        return cls(networks, table, settings, source=str(models_dir))
+        try:
+            arcs = load_arc_table(models_dir)
+        except ArcTableError as err:
+            raise ModelFileError(err.problems) from None
+        return cls(networks, table, settings, source=str(models_dir), arcs=arcs)
 
     # --- the SpeedModels protocol ---------------------------------------------------------
 
@@ -175,6 +182,16 @@ class LearnedSpeedModels:
         if notes:
             return SpeedPrediction(value, mean, std, False, "; ".join(notes), vouched)
         return SpeedPrediction(value, mean, std)
+
+    def arc_max_speed_many(
+        self, turn_rads: np.ndarray, mus: np.ndarray, radii_m: np.ndarray, delta_m: float
+    ) -> np.ndarray:
+        """Returns the arc trials' max safe speed per (turn, mu, radius) at `delta_m`: the
+        least label of the grid cell around it (`arc_table`); nan outside the trials' grid,
+        or for every query when the set has no arc table."""
+        if self.arcs is None:
+            return np.full(np.broadcast(turn_rads, mus, radii_m).shape, np.nan)
+        return self.arcs.max_speed_mps(np.abs(turn_rads), mus, radii_m, delta_m)
 
     def flat_max_speed_many(
         self, mu: float, turn_rads: np.ndarray, delta_m: float

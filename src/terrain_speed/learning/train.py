@@ -33,7 +33,10 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from terrain_speed.artifacts import write_atomic
+from terrain_speed.artifacts import sha256_file, write_atomic
+from terrain_speed.data.labels import ARC_LABELS
+from terrain_speed.data.store import read_table
+from terrain_speed.learning.arc_table import ArcTable
 from terrain_speed.learning.model_files import (
     FORMAT_VERSION,
     LOOKAHEAD_FILE,
@@ -359,4 +362,19 @@ def train_all(
         write_atomic(models_dir / LOOKAHEAD_FILE, src.read_bytes())
     for t in trained.values():
         save_network(models_dir, t.name, t.weights, t.metadata)
+    write_arc_table(labels.directory, models_dir)
     return trained
+
+
+def write_arc_table(labels_dir: Path, models_dir: Path) -> Path | None:
+    """Writes the arc-speed table of `labels_dir`'s arc labels into `models_dir` (None: the
+    labels have no arc trials, and the model set takes bends as sharp corners)."""
+    path = Path(labels_dir) / ARC_LABELS
+    if not path.exists():
+        return None
+    table, meta = read_table(path)
+    keep = ("source_provenance_hash", "source_sha256", "vehicle_hash", "mujoco_version")
+    metadata = {k: meta[k] for k in keep if k in meta}
+    return ArcTable.from_labels(table, {**metadata, "labels_sha256": sha256_file(path)}).save(
+        models_dir
+    )

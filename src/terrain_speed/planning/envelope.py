@@ -4,8 +4,9 @@ turn's speed ahead in time.
 Point j ahead (distance s_j, turn speed v_turn of its eq. 3 angle) allows
 sqrt(v_turn_j^2 + 2 W_j) now, W_j the braking work per unit mass over the first s_j - margin
 metres; the envelope is the least of these over the braking horizon (the current point
-included). On a stretch that bends one way with a radius of a metre or more (an arc, not a
-sharp corner), the arc trials vouch for sqrt(mu g R) (`EnvelopeSettings.arc_speed`).
+included). Where the path from the vehicle to a point bends one way with a radius no tighter
+than the arc trials' (an arc, not a sharp corner), the point's turn is taken at the speed the
+arc trials kept within delta (`TurnSpeeds.arc_speeds`, `EnvelopeSettings.arc_speed`).
 """
 
 from __future__ import annotations
@@ -21,11 +22,7 @@ from terrain_speed.planning.turn_speed import TurnSpeeds
 from terrain_speed.world.geometry import wrap_angle
 
 GRAVITY_MPS2 = 9.81
-# The arc trials' box (`sweep arc`): radii, turns, mu and the corridor they kept (0.47 m).
-ARC_RADIUS_MIN_M, ARC_RADIUS_MAX_M = 1.0, 8.0
-ARC_TURN_MAX_RAD = math.radians(135.0)
-ARC_MU_MIN = 0.02
-ARC_DELTA_MIN_M = 0.5
+ARC_RADIUS_MIN_M = 0.5  # the arc trials' tightest bend: a tighter one is a sharp corner
 
 
 def braking_envelope(
@@ -101,24 +98,24 @@ def _arc_speeds(
     mu_pts: float | np.ndarray,
     radius: np.ndarray,
     side: np.ndarray,
-    top_speed_mps: float,
+    speeds: TurnSpeeds,
 ) -> np.ndarray:
-    """Returns the turn speeds raised to sqrt(mu g R) where the path from the vehicle to a
-    point bends one way with radius >= 1 m everywhere (within the arc trials' box)."""
+    """Returns the turn speeds with the arc trials' speed where the path from the vehicle
+    to a point bends one way, never tighter than `ARC_RADIUS_MIN_M`, and the trials vouch
+    for a speed there (elsewhere, and where no tested speed kept the arc and every slower
+    one within delta, the sharp corner's speed stands)."""
     r_min = np.minimum.accumulate(radius)
     left = np.maximum.accumulate(side > 0)
     right = np.maximum.accumulate(side < 0)
-    mu_arc = np.broadcast_to(np.asarray(mu_pts, dtype=float), theta.shape)
-    arc = (
-        (r_min >= ARC_RADIUS_MIN_M)
-        & ~(left & right)
-        & (theta <= ARC_TURN_MAX_RAD)
-        & (mu_arc >= ARC_MU_MIN)
-    )
-    if not arc.any():
+    arc = np.flatnonzero((r_min >= ARC_RADIUS_MIN_M) & ~(left & right) & (theta > 0.0))
+    if arc.size == 0:
         return v_turn
-    v_arc = np.sqrt(np.minimum(mu_arc, 1.0) * GRAVITY_MPS2 * np.minimum(r_min, ARC_RADIUS_MAX_M))
-    return np.where(arc, np.maximum(v_turn, np.minimum(v_arc, top_speed_mps)), v_turn)
+    mu_arc = np.broadcast_to(np.asarray(mu_pts, dtype=float), theta.shape)[arc]
+    v_arc = speeds.arc_speeds(theta[arc], mu_arc, r_min[arc])
+    vouched = np.isfinite(v_arc) & (v_arc > 0.0)
+    out = v_turn.copy()
+    out[arc[vouched]] = v_arc[vouched]
+    return out
 
 
 def turn_envelope(
@@ -156,11 +153,10 @@ def turn_envelope(
     # turn of its own, not the path's bend.
     if (
         terrain.bends is not None
-        and speeds.delta_m >= ARC_DELTA_MIN_M
         and abs(wrap_angle(path.heading_rad[i] - yaw_rad)) <= params.alignment.eps_rad
     ):
         radius, side = terrain.bends
-        v_turn = _arc_speeds(v_turn, theta, mu_pts, radius[i:j], side[i:j], params.top_speed_mps)
+        v_turn = _arc_speeds(v_turn, theta, mu_pts, radius[i:j], side[i:j], speeds)
     s_m = float(path.s_m[i])
     allowed, kb = braking_envelope(v_turn, path.s_m[i:j] - s_m, decel_pts, params.envelope_reach_m)
     return EnvelopeAt(allowed, kb, theta, mu_pts)

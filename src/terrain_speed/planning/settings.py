@@ -93,9 +93,9 @@ class EnvelopeSettings(_Group):
     stop_at_goal: bool = True
     """Brake so the vehicle could stop at the goal: on ice one that slides past it turns back
     across its own corridor."""
-    arc_speed: bool = False
-    """On a stretch that bends one way with radius >= 1 m, take the point's turn at the arc
-    trials' sqrt(mu g min(R, 8 m)) if faster (opt-in)."""
+    arc_speed: bool = True
+    """Where the path bends one way no tighter than 0.5 m, take a point's turn at the speed
+    the arc trials kept within delta (their table, `arc_speeds.json`), not a sharp corner's."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -211,9 +211,9 @@ class FallbackSettings(_Group):
 class RoutingSettings(_Group):
     """Which path to start on and to switch to (the paper's modified A*)."""
 
-    cost: str = setting("distance", choices=("distance", "time"))
-    """"distance" is the paper's (the shortest first); "time" ranks by the time the planner's
-    own bounds predict."""
+    cost: str = setting("time", choices=("distance", "time"))
+    """"time" ranks by the time the planner's own bounds predict; "distance" is the paper's
+    cost (the shortest first), which takes slow ramps a detour on grip would avoid."""
     step_m: float = setting(0.5, lo=0.0, lo_open=True)
     """The predicted time's spacing along the path."""
     replan_radius_fraction: float = setting(0.5, lo=0.0)

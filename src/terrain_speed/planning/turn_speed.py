@@ -94,6 +94,16 @@ class TurnSpeeds:
         self._curves[mu] = curve
         return curve
 
+    def arc_speeds(self, turn_rad: np.ndarray, mu: np.ndarray, radius_m: np.ndarray) -> np.ndarray:
+        """Returns the arc trials' max safe speed per (turn, mu, radius) in this corridor,
+        clipped to the top speed; nan where the models have no arc table or no trial
+        covers the query."""
+        many = getattr(self.models, "arc_max_speed_many", None)
+        if not callable(many):
+            return np.full(np.shape(turn_rad), np.nan)
+        v = np.asarray(many(turn_rad, mu, radius_m, self.delta_m), dtype=float)
+        return np.minimum(v, self.params.top_speed_mps)
+
     def flat_speed(
         self, mu: float, turn_rad: float, delta_m: float, vouched_only: bool = True
     ) -> float | None:

@@ -124,7 +124,7 @@ def verdicts(rows: Sequence[dict[str, Any]]) -> list[str]:
 
 
 # --- figures -------------------------------------------------------------------------------
-def _plt() -> Any:
+def pyplot() -> Any:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -175,7 +175,7 @@ def save_speed_maps(
     path: Path, panels: Sequence[tuple[str, Course, RunResult]], title: str
 ) -> None:
     """Writes side-by-side speed maps (Figs. 10, 12 and 13)."""
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 5), squeeze=False)
     sc = None
     for ax, (name, course, result) in zip(axes[0], panels, strict=True):
@@ -183,12 +183,12 @@ def save_speed_maps(
     if sc is not None:
         fig.colorbar(sc, ax=axes[0].tolist(), label="commanded speed (m/s)", shrink=0.8)
     fig.suptitle(title)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def save_speed_before_turn(path: Path, result: RunResult, title: str) -> None:
     """Writes commanded vs actual speed against time, turns marked (Fig. 11)."""
-    plt = _plt()
+    plt = pyplot()
     tr = result.traces
     fig, ax = plt.subplots(figsize=(9, 4))
     ax.plot(tr["time_s"], tr["cmd_speed_mps"], label="commanded", lw=1.5)
@@ -203,7 +203,7 @@ def save_speed_before_turn(path: Path, result: RunResult, title: str) -> None:
     ax.set_ylabel("speed (m/s)")
     ax.legend(loc="upper right")
     ax.set_title(title)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def save_speed_profiles(
@@ -211,7 +211,7 @@ def save_speed_profiles(
 ) -> None:
     """Writes commanded speed against distance along the path, one panel per case with one
     line per run (Fig. 13: the same course with a tight and a loose delta)."""
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 3.6), squeeze=False)
     for ax, (panel_title, runs) in zip(axes[0], panels, strict=True):
         for label, result in runs:
@@ -229,15 +229,15 @@ def save_speed_profiles(
         ax.set_ylim(0.0, 2.1)
         ax.legend(loc="lower right", fontsize=8)
     fig.suptitle(title)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
-def _save(fig: Any, path: Path) -> None:
+def save_figure(fig: Any, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = temp_path(path)
     fig.savefig(tmp, dpi=110, bbox_inches="tight", format=path.suffix.lstrip(".") or "png")
     os.replace(tmp, path)
-    _plt().close(fig)
+    pyplot().close(fig)
 
 
 def _traced(cells: Sequence[Cell], mu: float, variant: str, planner: str) -> RunResult | None:

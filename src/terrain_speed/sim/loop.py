@@ -9,12 +9,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Any, NamedTuple
+from typing import Any
 
 import mujoco
 import numpy as np
 
-from terrain_speed.control.controller import CONTROL_RATE_HZ, Controller, Observation
+from terrain_speed.control.controller import CONTROL_RATE_HZ, Controller
+from terrain_speed.sim.drive import Drive, Limits
 from terrain_speed.sim.scene import PhysicsParams, build_model
 from terrain_speed.sim.sensors import SensorParams, Sensors
 from terrain_speed.vehicle.jackal import WHEEL_NAMES, VehicleParams
@@ -137,124 +138,6 @@ TRACE_KEYS = (
 )
 
 
-class _Ending(NamedTuple):
-    """Why a run ended: which verdict (a RunResult flag, or "deviation") and the reason."""
-
-    kind: str
-    reason: str
-
-
-class _Progress:
-    """Where the vehicle is along the active path, and the best progress made (per run)."""
-
-    __slots__ = (
-        "active",
-        "best_progress",
-        "best_tick",
-        "hint",
-        "max_dev",
-        "path",
-        "paths",
-        "replans",
-        "s_m",
-        "stall_min_m",
-    )
-
-    def __init__(self, paths: list[ResampledPath], active: int, stall_min_m: float):
-        self.paths = paths
-        self.stall_min_m = stall_min_m
-        self.active = active
-        self.path = paths[active]
-        self.s_m: list[float] = self.path.s_m.tolist()
-        self.hint = 0
-        self.max_dev = 0.0
-        self.best_progress, self.best_tick = 0.0, 0
-        self.replans = 0
-
-    def switch(self, active: int, tick: int) -> None:
-        """Follows the controller onto path `active` (a replan): progress starts over."""
-        self.active = active
-        self.path = self.paths[active]
-        self.s_m = self.path.s_m.tolist()
-        self.replans += 1
-        self.hint = -1
-        self.best_progress, self.best_tick = -math.inf, tick
-
-    def observe(self, x_m: float, y_m: float, tick: int) -> tuple[float, float]:
-        """Returns (deviation, arc length) of the nearest path point to (x, y), recorded."""
-        path = self.path
-        # A cheap local walk every tick; the full window (hairpins) every 10th tick.
-        if tick % 10 == 0:
-            hint = path.nearest_index(x_m, y_m, self.hint)
-        else:
-            hint = path.walk(x_m, y_m, self.hint)
-        self.hint = hint
-        dev = path.distance_m(x_m, y_m, hint)
-        if dev > self.max_dev:
-            self.max_dev = dev
-        along = self.s_m[hint]
-        if along > self.best_progress + self.stall_min_m:
-            self.best_progress, self.best_tick = along, tick
-        return dev, along
-
-
-@dataclasses.dataclass(frozen=True)
-class _Limits:
-    """A run's verdict thresholds and wheel mapping, computed once before the loop."""
-
-    abort_deviation_m: float
-    timeout_s: float
-    stall_ticks: int  # the stall window in control ticks
-    goal_radius2_m2: float
-    goal_band: int  # path points before the last that count as at the goal
-    cos_flip: float
-    inv_wheel_radius_1pm: float
-    half_track_m: float  # half the effective wheel separation
-    top_speed_mps: float
-    yaw_rate_limit_radps: float
-
-    def before_command(
-        self,
-        progress: _Progress,
-        x_m: float,
-        y_m: float,
-        qx: float,
-        qy: float,
-        t_s: float,
-        dev_m: float,
-        wall_sensor: float,
-    ) -> _Ending | None:
-        """Returns how the run ends at this tick's state, checked in order, or None."""
-        path = progress.path
-        gx, gy = path.xs[-1] - x_m, path.ys[-1] - y_m
-        if (
-            gx * gx + gy * gy < self.goal_radius2_m2
-            and progress.hint >= len(progress.s_m) - 1 - self.goal_band
-        ):
-            return _Ending("reached_goal", "")
-        if wall_sensor > 0.0:
-            return _Ending("wall_contact", "wall contact")
-        if 1.0 - 2.0 * (qx * qx + qy * qy) < self.cos_flip:  # body up-axis vs vertical
-            return _Ending("flipped", "flipped")
-        if dev_m > self.abort_deviation_m:
-            limit = self.abort_deviation_m
-            return _Ending("deviation", f"deviation {dev_m:.2f} m beyond abort limit {limit:.2f} m")
-        if t_s > self.timeout_s:
-            return _Ending("timed_out", "timeout")
-        return None
-
-    def after_command(
-        self, halted: str | None, speed_mps: float, ticks_since_progress: int
-    ) -> _Ending | None:
-        """Returns how the run ends once the controller has answered, or None."""
-        if halted is not None:
-            if abs(speed_mps) < 0.05:
-                return _Ending("halted", f"halted: {halted}")
-        elif ticks_since_progress > self.stall_ticks:
-            return _Ending("stalled", "stalled (no progress)")
-        return None
-
-
 class Simulation:
     """A course with the vehicle in MuJoCo, and the closed control loop around it."""
 
@@ -343,15 +226,34 @@ class Simulation:
                 self.data.qvel[dof] = initial_speed_mps / self.vehicle.wheel_radius_m
         mujoco.mj_forward(self.model, self.data)
 
-    def run(self, controller: Controller, initial_speed_mps: float = 0.0) -> RunResult:
-        """Runs `controller` from the start until goal, abort or timeout."""
+    def run(
+        self, controller: Controller, initial_speed_mps: float = 0.0, stop_at_failure: bool = False
+    ) -> RunResult:
+        """Runs `controller` from the start until goal, abort or timeout; with
+        `stop_at_failure`, also as soon as the deviation exceeds delta (the run has failed:
+        a search that only needs the verdict stops there)."""
+        drive = self.start(controller, initial_speed_mps, stop_at_failure)
+        t0 = time.perf_counter()
+        while (obs := drive.observe(controller.active_path)) is not None:
+            v, w = controller(obs)
+            if not drive.apply(v, w, controller.halted):
+                break
+        return self.result(drive, controller, time.perf_counter() - t0)
+
+    def start(
+        self, controller: Controller, initial_speed_mps: float = 0.0, stop_at_failure: bool = False
+    ) -> Drive:
+        """Resets the vehicle and `controller` (on what the robot is told) and returns the
+        run to step (`Drive`)."""
         self.reset(initial_speed_mps)
         controller.reset(self.course.robot_map(), self.paths)
-        progress = _Progress(self.paths, controller.active_path, self.loop.stall_min_progress_m)
-        limits = self._limits()
-        t0 = time.perf_counter()
-        ending, ticks, rows = self._drive(controller, limits, progress)
-        wall_time = time.perf_counter() - t0
+        return Drive(self, controller.active_path, stop_at_failure)
+
+    def result(self, drive: Drive, controller: Any, wall_time: float) -> RunResult:
+        """Returns the outcome of an ended `drive` (the controller's decisions, if it keeps
+        a trace)."""
+        ending, ticks, rows, progress = drive.ending, drive.tick, drive.rows, drive.progress
+        assert ending is not None, "the run has not ended"
         traces = {}
         if self.loop.record_traces:
             cols = np.asarray(rows, dtype=float).reshape(-1, len(TRACE_KEYS))
@@ -381,12 +283,13 @@ class Simulation:
             info=info,
         )
 
-    def _limits(self) -> _Limits:
+    def limits(self, stop_at_failure: bool = False) -> Limits:
         """Returns this run's verdict thresholds and wheel mapping."""
         loop, vehicle = self.loop, self.vehicle
         dt_ctrl = self.nstep * self.model.opt.timestep
-        return _Limits(
-            abort_deviation_m=self.course.deviation_m + loop.abort_deviation_extra_m,
+        extra = 0.0 if stop_at_failure else loop.abort_deviation_extra_m
+        return Limits(
+            abort_deviation_m=self.course.deviation_m + extra,
             timeout_s=loop.timeout_for(max(p.length_m for p in self.paths)),
             stall_ticks=max(1, round(loop.stall_window_s / dt_ctrl)),
             goal_radius2_m2=loop.goal_radius_m**2,
@@ -397,53 +300,3 @@ class Simulation:
             top_speed_mps=vehicle.top_speed_mps,
             yaw_rate_limit_radps=vehicle.yaw_rate_limit_radps,
         )
-
-    def _drive(
-        self, controller: Controller, lim: _Limits, progress: _Progress
-    ) -> tuple[_Ending, int, list[tuple[float, ...]]]:
-        """Steps the closed loop until a verdict; returns it, the ticks run and the trace rows.
-
-        The hot loop: state in locals and plain floats, the physics stepped in C between ticks.
-        """
-        m, d, nstep, step = self.model, self.data, self.nstep, mujoco.mj_step
-        ctrl, qpos, qvel = d.ctrl, self._qpos_root, self._qvel_root
-        sensordata, wall_adr = d.sensordata, self._wall_adr
-        inv_r, half_track = lim.inv_wheel_radius_1pm, lim.half_track_m
-        v_lim, w_lim = lim.top_speed_mps, lim.yaw_rate_limit_radps
-        rec = self.loop.record_traces
-        rows: list[tuple[float, ...]] = []
-        read_sensors = self.sensors.read
-        tick = 0
-        v = w = 0.0  # the command applied over the last tick
-        while True:
-            t = d.time
-            x, y, z, qw, qx, qy, qz = qpos.tolist()
-            yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-            if controller.active_path != progress.active:
-                progress.switch(controller.active_path, tick)
-            dev, along = progress.observe(x, y, tick)
-            ending = lim.before_command(progress, x, y, qx, qy, t, dev, sensordata[wall_adr])
-            if ending is not None:
-                return ending, tick, rows
-            vx, vy, vz = qvel[:3].tolist()
-            speed = (
-                vx * (1.0 - 2.0 * (qy * qy + qz * qz))
-                + vy * 2.0 * (qx * qy + qw * qz)
-                + vz * 2.0 * (qx * qz - qw * qy)
-            )
-            wheels, gyro, accel = read_sensors()
-            obs = Observation(t, x, y, z, yaw, speed, progress.hint, dev, wheels, gyro, accel, v, w)
-            v_cmd, w_cmd = controller(obs)
-            ending = lim.after_command(controller.halted, speed, tick - progress.best_tick)
-            if ending is not None:
-                return ending, tick, rows
-            # Section III-A: v_L,R = v -/+ omega W / 2, over the wheel radius, within limits.
-            v = v_lim if v_cmd > v_lim else (-v_lim if v_cmd < -v_lim else v_cmd)
-            w = w_lim if w_cmd > w_lim else (-w_lim if w_cmd < -w_lim else w_cmd)
-            wl, wr = (v - half_track * w) * inv_r, (v + half_track * w) * inv_r
-            ctrl[:] = (wl, wr, wl, wr)  # WHEEL_NAMES order: FL, FR, RL, RR
-            if rec:
-                rows.append((t, x, y, z, yaw, speed, v_cmd, w_cmd, dev, along, progress.active,
-                             qw, qx, qy, qz, *wheels, *gyro, *accel))  # fmt: skip
-            step(m, d, nstep)
-            tick += 1

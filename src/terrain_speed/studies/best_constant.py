@@ -52,7 +52,8 @@ def best_safe_constant_speed(
             v = round(top_speed_mps - j * step_mps, 6)
             if best is not None and length / v >= best[2].time_s:
                 break  # even at a constant v all the way it cannot arrive sooner
-            result = sim.run(ConstantSpeed(v, path_name=name))
+            # Only the verdict matters here: a run that has left delta has failed already.
+            result = sim.run(ConstantSpeed(v, path_name=name), stop_at_failure=True)
             tried.append((name, v, result.success))
             if result.success:
                 if best is None or result.time_s < best[2].time_s:

@@ -24,7 +24,7 @@ from terrain_speed.artifacts import code_sha256, sha256_bytes, write_atomic
 from terrain_speed.control.baselines import ConstantSpeed, CurvatureRegulated
 from terrain_speed.control.controller import Controller
 from terrain_speed.control.speed_interface import SpeedModels
-from terrain_speed.planning import AdaptivePlanner, PlannerParams
+from terrain_speed.planning import AdaptivePlanner, PlannerParams, params_with
 from terrain_speed.sim.loop import LoopParams, RunResult, Simulation
 from terrain_speed.sim.scene import PhysicsParams
 from terrain_speed.studies.best_constant import best_safe_constant_speed
@@ -38,6 +38,7 @@ MUS = (1.0, 0.5, 0.09, 0.05, 0.009)  # section VI: the flat data's frictions
 # as the paper's constant-speed runs drive (no replanning).
 PLANNERS = (
     "adaptive",
+    "adaptive_shortest",  # the paper's routing: the shortest path first, replanned when blocked
     "constant_0.2",
     "constant_2.0",
     "curvature",
@@ -107,9 +108,11 @@ def make_controller(
 ) -> Controller:
     """Returns the controller for a planner name ('adaptive', 'constant', 'constant_V',
     'curvature'); 'best_constant' is a search, not one controller (see `run_cell`)."""
-    if planner == "adaptive":
+    if planner in ("adaptive", "adaptive_shortest"):
         if models is None:
             raise ValueError("the adaptive planner needs speed models")
+        if planner == "adaptive_shortest":
+            return AdaptivePlanner(models, params_with(["routing.cost=distance"]))
         return AdaptivePlanner(models, PlannerParams())
     if planner == "curvature":
         return CurvatureRegulated()
@@ -203,11 +206,11 @@ def cell_key(course: Course, variant: str, mu: float, planner: str, models: str)
         "variant": variant,
         "mu": mu,
         "planner": planner,
-        "models": models if planner == "adaptive" else "",
+        "models": models if planner.startswith("adaptive") else "",
         "vehicle": VehicleParams().hash(),
         "physics": dataclasses.asdict(PhysicsParams()),
         # Only the adaptive planner's cells depend on its settings.
-        "planner_params": repr(PlannerParams()) if planner == "adaptive" else "",
+        "planner_params": repr(PlannerParams()) if planner.startswith("adaptive") else "",
         "package": terrain_speed.__version__,
         "code": code_sha256(),  # a code change reruns the cells (planner, physics, loop)
     }

@@ -22,8 +22,8 @@ INPUT_COLUMNS = ("turn_rad", "turn_deg", "mu", "radius_m", "speed_mps", "delta_m
 class ArcTrial:
     """A flat trial whose turn is an arc (beyond the paper): a leg, an arc of `radius_m`
     turning by `turn_rad` to the left (waypoints 0.2 m apart on it), a leg; radius 0 is
-    `FlatTrial`'s sharp corner. Paths from a path planner round their corners so; the flat
-    trials, and so the planner, know only sharp ones (docs/reliability.md)."""
+    `FlatTrial`'s sharp corner. Paths from a path planner round their corners so; the arc
+    trials' labels are the planner's arc-speed table."""
 
     turn_rad: float
     mu: float
@@ -80,4 +80,5 @@ ARC = course_kind(
         ("speed_mps", *SPEED_RANGE_MPS),
         ("turn_deg", *TURN_DEG_RANGE),
     ),
+    for_models=True,  # the arc-speed table (`learning.arc_table`)
 )

@@ -25,6 +25,7 @@ LAYERS = (
     "data",  # sweeps, store, labels
     "learning",  # training, evaluation, the numpy runtime and model files
     "studies",  # case study, campaigns, random courses, faults
+    "envs",  # Gymnasium environments over the closed loop
     "reporting",  # figures, tables, reports
     "cli",  # the command line
 )

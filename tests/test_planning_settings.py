@@ -87,7 +87,7 @@ def test_every_group_declares_the_range_of_every_number():
     groups = [getattr(defaults, f.name) for f in dataclasses.fields(defaults)]
     groups = [g for g in groups if dataclasses.is_dataclass(g)]
     assert [type(g).__name__ for g in _groups()] == [type(g).__name__ for g in groups]
-    assert len(_groups()) == 15  # pure pursuit's own settings included
+    assert len(_groups()) == 16  # pure pursuit's own settings included
     unranged = [
         f"{type(g).__name__}.{f.name}"
         for g in _groups()

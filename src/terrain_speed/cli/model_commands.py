@@ -1,4 +1,4 @@
-"""Commands over the speed models: train, evaluate.
+"""Commands over the speed models: train, evaluate, export.
 
 JAX is imported only inside `train` and `evaluate` (evaluate retrains for cross-validation), so
 every other command starts without it.
@@ -95,3 +95,35 @@ def evaluate(
             table.add_row(key, str(value))
     Console().print(table)
     print(f"wrote {out}/evaluation.json and {len(report.get('figures', []))} figures")
+
+
+@app.command("export")
+def export_models(
+    models_dir: Path = typer.Argument(..., help="Models directory (as written by train)."),
+    out: Path = typer.Option(..., "--out", help="Directory to write the exported files into."),
+    fmt: str = typer.Option("onnx", "--format", help="Export format: onnx."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Export every network as ONNX (scaling, MLP, output transform, metadata); docs/deploy.md."""
+    with _model_errors():
+        from terrain_speed.learning.onnx_export import FORMATS, export_onnx
+
+        if fmt not in FORMATS:
+            raise InputError(f"--format: {fmt!r} is unknown; choose one of: {', '.join(FORMATS)}")
+        t0 = time.perf_counter()
+        written = export_onnx(models_dir, out)
+        wall_s = time.perf_counter() - t0
+    if json_out:
+        print_json(
+            {
+                "out": str(out),
+                "wall_s": round(wall_s, 3),
+                "files": [
+                    {"path": str(f.path), "kind": f.kind, "bytes": f.size_bytes, "sha256": f.sha256}
+                    for f in written
+                ],
+            }
+        )
+        return
+    for f in written:
+        print(f"wrote {f.path} ({f.kind}, {f.size_bytes} bytes)")

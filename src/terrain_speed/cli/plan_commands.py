@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -19,6 +20,7 @@ if TYPE_CHECKING:
     from terrain_speed.control.controller import Controller
     from terrain_speed.planning import PlannerParams
     from terrain_speed.sim.loop import RunResult
+    from terrain_speed.studies.case_study import Cell
     from terrain_speed.studies.faults import Fault
 
 _VEHICLE = VehicleParams()
@@ -54,27 +56,80 @@ def run(
     param: list[str] = typer.Option(
         [], "--param", help="adaptive: NAME=VALUE planner setting, repeatable (ablations)."
     ),
+    video: Path | None = typer.Option(
+        None, help="Write a video of the run (MP4): chase camera, ground by mu, overlay."
+    ),
+    log: Path | None = typer.Option(
+        None, "--log", help="Write the run as an MCAP log of ROS 2 messages (docs/logs.md)."
+    ),
 ) -> None:
     """Drive a course with a planner (paper section VI) and report the outcome."""
     from terrain_speed.studies.run_summary import run_summary
 
     with user_errors():
         faults, params = _run_settings(planner, speed, mu, delta, plot, fault, param)
+        _check_log(log)
         course: Course = load_course(course_file)
         if mu is not None or delta is not None:
             course = course.with_overrides(friction=mu, deviation_m=delta)
         controller = _controller(planner, speed, models, params)
+        if video is not None:
+            _check_video(video)
         result = _drive(course, controller, faults, seed)
     out = run_summary(course, planner, speed, faults, result)
+    if video is not None:
+        from terrain_speed.reporting.video import write_video
+
+        with user_errors():
+            write_video(video, course, result, f"{planner} on {course.name}, mu={out['mu']:g}")
     if plot is not None:
         from terrain_speed.reporting.run_figure import save_run_figure
 
         save_run_figure(plot, course, result, f"{planner} on {course.name}, mu={out['mu']:g}")
+    if log is not None:
+        _write_log(log, course, result, f"{planner} on {course.name}, mu={out['mu']:g}")
     if json_out:
         print_json(out)
         return
     for key, value in out.items():
         print(f"{key:>20}: {value}")
+
+
+def _check_video(video: Path) -> None:
+    """Raises InputError unless `video` names an .mp4 and offscreen rendering works here
+    (checked before the run, not after it)."""
+    from terrain_speed.reporting.video import check_rendering
+
+    if video.suffix.lower() != ".mp4":
+        raise InputError(f"--video: {video} must end in .mp4")
+    check_rendering()
+
+
+def _check_log(log: Path | None) -> None:
+    """Raises InputError if `--log` cannot take a log (suffix, folder)."""
+    if log is not None:
+        from terrain_speed.reporting.ros_log import log_path_problems
+
+        problems = log_path_problems(log, "--log")
+        if problems:
+            raise InputError(problems)
+
+
+def _write_log(log: Path, course: Course, result: RunResult, title: str) -> None:
+    """Writes the run's MCAP log, or fails with one line if the file cannot be written."""
+    from terrain_speed.reporting.ros_log import foxglove_layout_path, write_run_log
+
+    with user_errors():
+        try:
+            written = write_run_log(log, course, result, title=title)
+        except OSError as err:
+            raise InputError(f"{log}: --log: cannot write ({err.strerror})") from None
+    n = sum(written.messages.values())
+    print(
+        f"wrote {log}: {n} messages, {written.size_bytes / 1e6:.2f} MB in {written.write_s:.2f} s "
+        f"(Foxglove layout: {foxglove_layout_path()})",
+        file=sys.stderr,
+    )
 
 
 def _run_settings(
@@ -203,11 +258,41 @@ def demo(
             for v in variants
         }
         files = report.write_report(out, cells, courses)
+        files += _demo_video_and_html(out, files, cells, courses, base, models)
     rows = [c.row for c in cells]
     print(report.markdown_table(rows))
     for line in report.verdicts(rows):
         print(f"- {line}")
     print(f"wrote {', '.join(str(f) for f in files)} in {time.perf_counter() - t0:.0f} s")
+
+
+def _demo_video_and_html(
+    out: Path,
+    files: list[Path],
+    cells: list[Cell],
+    courses: dict[tuple[float, str], Course],
+    base: Course,
+    models: SpeedModels,
+) -> list[Path]:
+    """Writes the video of the most instructive cell (where GL renders) and report.html."""
+    from terrain_speed.reporting.html_report import write_html_report
+    from terrain_speed.reporting.video import VideoError, write_cell_video
+
+    written: list[Path] = []
+    clip = None
+    try:
+        made = write_cell_video(out, cells, courses, base, models)
+    except VideoError as err:
+        print(f"no video: {err}", flush=True)
+        made = None
+    if made is not None:
+        caption, stats = made
+        print(f"video: {caption}; {stats.frames} frames in {stats.write_s:.0f} s", flush=True)
+        clip = (caption, stats.path)
+        written.append(stats.path)
+    figures = [f for f in files if f.suffix == ".png"]
+    written.append(write_html_report(out / "report.html", out / "results.md", figures, clip))
+    return written
 
 
 def _build_models(out: Path, quick: bool, workers: int) -> SpeedModels:

@@ -20,6 +20,7 @@ from terrain_speed.studies.campaign import (
     CampaignError,
     CampaignSettings,
     PlannerChoice,
+    RunLog,
     run_campaign,
 )
 from terrain_speed.studies.course_gen import PROFILES, generate_courses
@@ -57,12 +58,22 @@ def courses_random(
         help="Parameter set: default; wide (further into the format); full (all of it); "
         "smooth (corners rounded by arcs).",
     ),
+    map_error: str | None = typer.Option(
+        None,
+        "--map-error",
+        help="Write a map that differs from the ground: over (surfaces over-estimated "
+        "1.5-2.5x), unmapped (low-mu patches on corners the map lacks), unknown (no mu known).",
+    ),
 ) -> None:
     """Write N random valid course files (turns, ramps, zones, walls or open, alternatives)."""
+    from terrain_speed.studies.map_errors import MAP_ERRORS
+
     with user_errors():
         problems = []
         if profile not in PROFILES:
             problems.append(f"--profile: {profile!r} is not one of {sorted(PROFILES)}")
+        if map_error is not None and map_error not in MAP_ERRORS:
+            problems.append(f"--map-error: {map_error!r} is not one of {', '.join(MAP_ERRORS)}")
         if not 1 <= n <= MAX_COURSES:
             problems.append(f"--n: {n} is outside [1, {MAX_COURSES}]")
         if seed < 0:
@@ -72,7 +83,7 @@ def courses_random(
         if problems:
             raise InputError(problems)
         try:
-            files = generate_courses(n, seed, out, PROFILES[profile])
+            files = generate_courses(n, seed, out, PROFILES[profile], map_error)
         except OSError as err:
             raise InputError(f"{out}: --out: cannot write ({err.strerror})") from None
     print(f"wrote {len(files)} course(s) and manifest.json to {out}")
@@ -106,6 +117,20 @@ def _progress(record: dict[str, Any]) -> None:
     print(f"{record['course']}: {verdict}", file=sys.stderr)
 
 
+def _run_logs(log_dir: Path | None, title: str) -> RunLog | None:
+    """Returns the campaign's log writer for `--log-dir` (made if its parent exists), or None."""
+    if log_dir is None:
+        return None
+    from terrain_speed.reporting.ros_log import CourseLogs
+
+    if log_dir.exists() and not log_dir.is_dir():
+        raise InputError(f"{log_dir}: --log-dir: exists and is not a directory")
+    if not log_dir.parent.is_dir():
+        raise InputError(f"{log_dir}: --log-dir: folder {log_dir.parent} does not exist")
+    log_dir.mkdir(exist_ok=True)
+    return CourseLogs(str(log_dir), title=title)
+
+
 @app.command()
 def campaign(
     course_dir: Path = typer.Argument(..., help="Directory of course files (*.yaml)."),
@@ -127,6 +152,9 @@ def campaign(
         False, "--no-best-constant", help="Skip the best-safe-constant search (no time ratio)."
     ),
     json_out: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
+    log_dir: Path | None = typer.Option(
+        None, "--log-dir", help="Write each run as an MCAP log, COURSE.mcap (docs/logs.md)."
+    ),
 ) -> None:
     """Run a planner on every course of a directory (resumable) and summarise its safety."""
     with _campaign_errors():
@@ -139,7 +167,10 @@ def campaign(
             params=tuple(param),
         )
         settings = CampaignSettings(
-            workers=workers, executor=executor, best_constant=not no_best_constant
+            workers=workers,
+            executor=executor,
+            best_constant=not no_best_constant,
+            run_log=_run_logs(log_dir, planner),
         )
         if planner == "adaptive":
             from terrain_speed.studies.campaign import load_models

@@ -21,6 +21,7 @@ from typing import Any
 from terrain_speed.control.controller import Observation
 from terrain_speed.control.speed_interface import SpeedModels
 from terrain_speed.planning.alignment import AlignmentCheck
+from terrain_speed.planning.belief_map import BeliefMap, surface_mus, unknown_overrides
 from terrain_speed.planning.corner_friction import corner_mus, turn_mus
 from terrain_speed.planning.guards import (
     Runaway,
@@ -56,6 +57,7 @@ from terrain_speed.planning.trace import (
     DecisionTrace,
     TickDecision,
 )
+from terrain_speed.planning.traction import SOURCE_MAP, Belief, TractionEstimator
 from terrain_speed.planning.turn_speed import TurnSpeeds
 from terrain_speed.vehicle.pursuit import yaw_rate_radps
 from terrain_speed.world.course_map import CourseMap
@@ -75,6 +77,8 @@ class AdaptivePlanner:
         self.halted: str | None = None
         self._course: CourseMap | None = None
         self._trace = DecisionTrace()
+        self._sensed_once = False
+        self._surface = 0
 
     # --- Controller protocol ---------------------------------------------------------------
     def reset(self, course: CourseMap, paths: list[ResampledPath]) -> None:
@@ -99,13 +103,19 @@ class AdaptivePlanner:
         def judged_turn_mus(c: CourseMap, under: Any, path: ResampledPath) -> Any:
             return turn_mus(corner_mus(c, under, path, p, speeds), path.s_m, models)
 
-        terrains = self._terrains = sense_paths(course, paths, models, p, judged_turn_mus)
-        judge = self._judge = RampJudge(terrains, models, speeds, p, names, trace)
-        self._ramps = RampWatch(judge, models, p)
+        self._judged_turn_mus = judged_turn_mus
+        self._paths, self._names, self._models = paths, names, models
         self._rule = reaction_rule(models, speeds, p)
         self._alignment = AlignmentCheck(p, self.delta_flat_m)
-        self._router = Router(judge, self._sense_refusals(names), priority, course.deviation_m,
-                              trace)  # fmt: skip
+        self._overrides = unknown_overrides(course, p.estimator.unknown_mu)
+        self._estimator = (
+            TractionEstimator(p.estimator, surface_mus(course), p.control_dt_s)
+            if p.estimator.enabled
+            else None
+        )
+        self._belief: Belief | None = None
+        self._sensed_once, self._surface = False, 0
+        self._sense(priority)
         if p.routing.cost == "time" and len(paths) > 1:
             self.active_path = self._router.rank_by_time(speeds)
         if callable(reseed):
@@ -127,6 +137,8 @@ class AdaptivePlanner:
         fault = observation_fault(obs, len(self._terrains[self.active_path].path))
         if fault:
             return self._fallback(obs, fault)
+        if self._estimator is not None:
+            self._feel(obs)
         if not self._ranked_at_start:
             self._ranked_at_start = True
             ranks = self.params.routing.cost == "time" and len(self._terrains) > 1
@@ -178,6 +190,61 @@ class AdaptivePlanner:
         }
         return cols
 
+    # --- sensing and feeling the ground ----------------------------------------------------
+    def _sense(self, priority: list[int]) -> None:
+        """Senses every path's terrain on the map as believed (the map, with the planning mu
+        of the surfaces the belief departs on), judges its ramps and refuses its turns."""
+        assert self._course is not None
+        p, models, speeds = self.params, self._models, self._speeds
+        view: Any = BeliefMap(self._course, self._overrides) if self._overrides else self._course
+        terrains = sense_paths(view, self._paths, models, p, self._judged_turn_mus)
+        self._terrains = terrains
+        judge = self._judge = RampJudge(terrains, models, speeds, p, self._names, self._trace)
+        self._ramps = RampWatch(judge, models, p)
+        old = getattr(self, "_router", None) if self._sensed_once else None
+        router = Router(judge, self._sense_refusals(self._names), priority,
+                        self._course.deviation_m, self._trace)  # fmt: skip
+        if old is not None:
+            router.adopt(old)
+        self._router = router
+        self._sensed_once = True
+
+    def _feel(self, obs: Observation) -> None:
+        """Takes the tick's readings into the traction estimate and senses the terrain again
+        when a surface's planning mu has moved by `resense_ratio`."""
+        est = self._estimator
+        assert est is not None
+        terrain = self._terrains[self.active_path]
+        i = min(max(obs.path_index, 0), len(terrain.surface) - 1)
+        surface = int(terrain.surface[i])
+        est.update(obs, surface)
+        self._belief = est.belief(surface)
+        self._surface = surface
+        ratio = self.params.estimator.resense_ratio
+        moved = {}
+        for k, map_mu in enumerate(est.map_mus):
+            planned = self._overrides.get(k, map_mu)
+            b = self._belief if k == surface else est.belief(k)
+            if b.planning_mu > planned * ratio or b.planning_mu * ratio < planned:
+                moved[k] = b
+        if not moved:
+            return
+        for k, b in moved.items():
+            if b.source == SOURCE_MAP:
+                self._overrides.pop(k, None)
+            else:
+                self._overrides[k] = b.planning_mu
+            self._trace.event(
+                f"t={obs.time_s:.2f} s: surface {k} planned at mu={b.planning_mu:.3g} "
+                f"({b.source}; map {est.map_mus[k]:g})"
+            )
+        self._sense(self._router.priority)
+
+    def _belief_fields(self) -> tuple[float, float, str]:
+        """Returns the trace's belief columns for this tick."""
+        b = self._belief
+        return (math.nan, math.nan, "") if b is None else (b.planning_mu, b.bound_mu, b.source)
+
     # --- the tick --------------------------------------------------------------------------
     def _plan(self, obs: Observation) -> tuple[float, float] | Refusal:
         """Returns the command on the active path, or what refuses it (to replan)."""
@@ -227,6 +294,8 @@ class AdaptivePlanner:
         self._target_mps = v
         mu_tyres = terrain.mu_under(i)
         share = p.traction.misaligned_share if align.held or align.loose else 1.0
+        if self._estimator is not None and self._estimator.probing(self._surface):
+            share *= p.estimator.probe_share  # an unknown surface: the speed-up probes it
         limit = traction_limit_mps(self._previous_mps, obs.speed_mps, mu_tyres, share, p)
         if v > limit:
             v, bound, bound_mps = limit, BOUND_TRACTION, limit
@@ -248,7 +317,8 @@ class AdaptivePlanner:
         pred = TickDecision.flat_fields(flat.prediction)
         row = (obs.time_s, k, s, obs.speed_mps, reach.mu, flat.lookahead_m, flat.theta_rad, *pred)
         aligned = self._alignment.aligned_ticks
-        self._trace.record(TickDecision(*row, aligned, bound, bound_mps, why, v))
+        belief = self._belief_fields()
+        self._trace.record(TickDecision(*row, aligned, bound, bound_mps, why, v, *belief))
         return v, w
 
     def _stale_pose(
@@ -344,6 +414,7 @@ class AdaptivePlanner:
                 self._alignment.aligned_ticks,
                 bound,
                 why,
+                self._belief_fields(),
             )  # fmt: skip
         )
         return 0.0, w

@@ -72,6 +72,13 @@ class Router:
         self.route_time_s = [math.nan] * len(self.terrains)
         self._rejected: set[int] = set()
 
+    def adopt(self, old: Router) -> None:
+        """Takes over an earlier router's ranking and rejections (the terrain was sensed
+        again: the paths stay what the run has made of them)."""
+        self.priority = list(old.priority)
+        self.route_time_s = list(old.route_time_s)
+        self._rejected = set(old._rejected)
+
     def rank_by_time(self, speeds: TurnSpeeds) -> int:
         """Ranks the paths by predicted time (stable: equal times keep the distance order)
         and returns the first."""

@@ -221,6 +221,51 @@ class RoutingSettings(_Group):
 
 
 @dataclasses.dataclass(frozen=True)
+class EstimatorSettings(_Group):
+    """Feeling the ground: the traction estimator and how its belief is planned on."""
+
+    enabled: bool = setting(True)
+    """Plan on the fused belief (false: the map as told, unknown surfaces at `unknown_mu`)."""
+    unknown_mu: float = setting(0.009, lo=0.001, hi=1.5)
+    """Where the map says unknown and nothing is felt yet: the most slippery ground the
+    trials ran on (the case study's lowest mu)."""
+    filter_s: float = setting(0.3, lo=0.02)
+    """Time constant of the low-pass on the specific force (a third of it for the slip):
+    under 0.2 s MuJoCo's contact chatter lifts the used friction above mu on grip."""
+    slip_mps: float = setting(0.1, lo=0.0, lo_open=True)
+    """Sliding: the wheels' surface speed off the body's by more than this (on grip the
+    filtered slip stays under 0.03 m/s for 90 % of ticks; contacts creep under load) ..."""
+    slip_ratio: float = setting(0.2, lo=0.0)
+    """... plus this share of the wheels' speed: past a tyre's force peak (slip ratio
+    0.1-0.2), where its force is the friction limit."""
+    grip_margin: float = setting(1.2, lo=1.0)
+    """Gripping tyres prove mu >= used friction / this (filtered, it stays under 1.05 mu
+    on grip) ..."""
+    grip_noise_mps2: float = setting(0.15, lo=0.0)
+    """... after this much of the filtered force is taken off as noise (the contact
+    chatter left after the filter: the whole force on ice is 0.09 m/s2)."""
+    sample_std_share: float = setting(0.1, lo=0.0)
+    """The estimate's standard error is at least this share of it (the contact model's own
+    spread at the limit: filtered, the force reads 0.85-1.0 mu while sliding)."""
+    confidence_z: float = setting(1.64, lo=0.0)
+    """The planning bound lies this many standard errors below the estimate (5 %)."""
+    map_tolerance: float = setting(1.3, lo=1.0)
+    """The map is contradicted only when the evidence puts mu below map / this with
+    confidence (map errors within it are the measurement's own)."""
+    min_samples: float = setting(2.0, lo=0.0)
+    """Sliding evidence judges the map from this many filter windows on (0.6 s of sliding):
+    a transient slip (a wheel lifting at a ramp's edge) is no measurement."""
+    forget_m: float = setting(8.0, lo=0.0, lo_open=True)
+    """Evidence fades over this much travel, so that newer slides count more (a few vehicle
+    lengths)."""
+    resense_ratio: float = setting(1.1, lo=1.0)
+    """The terrain is sensed again when a surface's planning mu moves by this factor."""
+    probe_share: float = setting(2.0, lo=1.0)
+    """On an unknown or felt surface speed-ups rise at this multiple of the traction limit:
+    a probe that either proves more grip or slides (and so measures mu)."""
+
+
+@dataclasses.dataclass(frozen=True)
 class PlannerParams(_Group):
     """Settings of the adaptive planner, grouped by concept."""
 
@@ -240,6 +285,7 @@ class PlannerParams(_Group):
     runaway: RunawaySettings = dataclasses.field(default_factory=RunawaySettings)
     fallback: FallbackSettings = dataclasses.field(default_factory=FallbackSettings)
     routing: RoutingSettings = dataclasses.field(default_factory=RoutingSettings)
+    estimator: EstimatorSettings = dataclasses.field(default_factory=EstimatorSettings)
     pursuit: PursuitParams = dataclasses.field(default_factory=PursuitParams)
 
     @property

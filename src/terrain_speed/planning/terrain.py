@@ -56,6 +56,7 @@ class PathTerrain:
     decel_run_end: np.ndarray  # where each run of equal decelerations ends
     turn_mu_run_end: np.ndarray  # ... and of equal turn mus
     bends: tuple[np.ndarray, np.ndarray] | None  # (radius, side) per point, if arcs are used
+    surface: np.ndarray  # the map surface under each centre-line point (0: the floor)
 
     def mu_under(self, i: int) -> float:
         """Returns the lowest centre-line mu within the vehicle's half length of point i."""
@@ -171,6 +172,7 @@ def sense_paths(
                 decel_run_end=run_ends(decels[k]),
                 turn_mu_run_end=run_ends(turn[k]),
                 bends=bends(path) if params.envelope.arc_speed else None,
+                surface=course.surface_at(path.points_m[:, 0], path.points_m[:, 1]),
             )
         )
     return out

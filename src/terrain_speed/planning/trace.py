@@ -45,16 +45,27 @@ class TickDecision:
     bound_mps: float  # that bound's value
     why: str
     cmd_speed_mps: float
+    # The traction belief on the surface under the vehicle (`traction.Belief`):
+    mu_surface: float = math.nan  # the mu that surface is planned with
+    mu_bound: float = math.nan  # the estimate's lower bound (or the grip proven)
+    mu_source: str = ""  # map | felt | proven | unknown ("" without the estimator)
 
     @classmethod
     def stop(
-        cls, time_s: float, path: int, speed_mps: float, aligned_ticks: int, bound: str, why: str
+        cls,
+        time_s: float,
+        path: int,
+        speed_mps: float,
+        aligned_ticks: int,
+        bound: str,
+        why: str,
+        belief: tuple[float, float, str] = (math.nan, math.nan, ""),
     ) -> TickDecision:
         """Returns the decision to command 0 m/s (no flat prediction was made)."""
         nan = math.nan
         return cls(
             time_s, path, nan, speed_mps, nan, nan, nan, nan, nan, nan, True, aligned_ticks,
-            bound, 0.0, why, 0.0,
+            bound, 0.0, why, 0.0, *belief,
         )  # fmt: skip
 
     @staticmethod
@@ -64,7 +75,7 @@ class TickDecision:
 
 
 COLUMNS = tuple(f.name for f in dataclasses.fields(TickDecision))
-_TEXT = ("bound", "why")
+_TEXT = ("bound", "why", "mu_source")
 _INT = ("path", "aligned_ticks")
 
 

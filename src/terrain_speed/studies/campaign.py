@@ -25,7 +25,7 @@ import multiprocessing
 import traceback
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from shapely.geometry import Polygon
@@ -183,8 +183,24 @@ def untraversable_entry(course: Course, result: RunResult) -> str:
 
 
 # --- one course ----------------------------------------------------------------------------
-def run_planner_on(path: Path, choice: PlannerChoice) -> dict[str, Any]:
-    """Returns the campaign record of one planner run on the course file `path`."""
+class RunLog(Protocol):
+    """Keeps a log of each campaign run (e.g. `reporting.ros_log.CourseLogs`); picklable,
+    it is called in the worker that ran the course."""
+
+    def missing(self, course_file: Path) -> bool:
+        """Returns True if the course file has no log yet (its course runs again)."""
+        ...
+
+    def __call__(self, course_file: Path, course: Course, result: RunResult) -> None:
+        """Writes the log of one run."""
+        ...
+
+
+def run_planner_on(
+    path: Path, choice: PlannerChoice, run_log: RunLog | None = None
+) -> dict[str, Any]:
+    """Returns the campaign record of one planner run on the course file `path` (and has
+    `run_log` write its log)."""
     record: dict[str, Any] = {
         "version": FORMAT_VERSION,
         "course": path.name,
@@ -194,6 +210,7 @@ def run_planner_on(path: Path, choice: PlannerChoice) -> dict[str, Any]:
         "planner": choice.label(),
         "error": "",
     }
+    ran: tuple[Course, RunResult] | None = None
     try:
         course = load_course(path)
         sim = Simulation(course)
@@ -212,9 +229,12 @@ def run_planner_on(path: Path, choice: PlannerChoice) -> dict[str, Any]:
                 result.traces, result.time_s, TOP_SPEED_MPS, result.info.get("decisions")
             ),
         )
+        ran = (course, result)
     except Exception as err:  # a run that raises is a recorded failure, not a lost campaign
         record["error"] = f"{type(err).__name__}: {err}"
         record["traceback_tail"] = traceback.format_exc().strip().splitlines()[-3:]
+    if run_log is not None and ran is not None:  # a log that cannot be written stops it
+        run_log(path, *ran)
     return seal(record)
 
 
@@ -242,10 +262,10 @@ def best_constant_on(path: Path) -> dict[str, Any]:
 
 
 def _course_task(
-    path: str, choice: PlannerChoice, need_run: bool, need_best: bool
+    path: str, choice: PlannerChoice, need_run: bool, need_best: bool, run_log: RunLog | None
 ) -> tuple[dict[str, Any] | None, dict[str, Any] | None]:
     p = Path(path)
-    run = run_planner_on(p, choice) if need_run else None
+    run = run_planner_on(p, choice, run_log) if need_run else None
     best = best_constant_on(p) if need_best else None
     return run, best
 
@@ -278,14 +298,17 @@ def check_courses(course_dir: Path) -> list[Path]:
 
 @dataclasses.dataclass(frozen=True)
 class CampaignSettings:
-    """How a campaign runs: workers, executor, whether to compute the constant baseline."""
+    """How a campaign runs: workers, executor, whether to compute the constant baseline,
+    and what logs each run (a course without its log runs again)."""
 
     workers: int = 1
     executor: str = "local"  # one of EXECUTORS
     best_constant: bool = True
+    run_log: RunLog | None = None
 
 
-Task = tuple[str, PlannerChoice, bool, bool]  # (course file, choice, need_run, need_best)
+# (course file, choice, need_run, need_best, run_log)
+Task = tuple[str, PlannerChoice, bool, bool, RunLog | None]
 
 
 def _run_tasks(
@@ -366,11 +389,12 @@ def _tasks(
         return same
 
     tasks = []
+    log = settings.run_log
     for f in files:
-        need_run = not fresh(done, f.name, "runs")
+        need_run = not fresh(done, f.name, "runs") or (log is not None and log.missing(f))
         need_best = settings.best_constant and not fresh(best, f.name, "best constants")
         if need_run or need_best:
-            tasks.append((str(f), choice, need_run, need_best))
+            tasks.append((str(f), choice, need_run, need_best, log))
     warnings = [
         f"{n} {kind} recorded by other code or models: run again" for kind, n in stale.items() if n
     ]

@@ -53,6 +53,7 @@ from terrain_speed.studies.course_elements import (
 )
 from terrain_speed.studies.course_profiles import PROFILES, CourseGenParams
 from terrain_speed.studies.course_ramps import rounded, with_ramps
+from terrain_speed.studies.map_errors import with_map_error
 from terrain_speed.world.course_schema import CourseError, parse_course
 
 __all__ = [
@@ -66,6 +67,7 @@ __all__ = [
 ]
 
 MANIFEST_NAME = "manifest.json"
+MAP_STREAM = 19  # the map errors draw from their own stream: the ground stays as drawn
 
 
 @dataclasses.dataclass
@@ -220,16 +222,25 @@ def course_yaml(data: dict[str, Any], seed: int, index: int) -> str:
 
 
 def generate_courses(
-    n: int, seed: int, out_dir: str | Path, params: CourseGenParams | None = None
+    n: int,
+    seed: int,
+    out_dir: str | Path,
+    params: CourseGenParams | None = None,
+    map_error: str | None = None,
 ) -> list[Path]:
-    """Writes `n` random course files and a manifest (sha256 of each) into `out_dir`."""
+    """Writes `n` random course files and a manifest (sha256 of each) into `out_dir`; with
+    `map_error` (`map_errors.MAP_ERRORS`) each file's map differs from its ground that way
+    (the ground is the same as without it)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     p = params or CourseGenParams()
     files = []
     digests = {}
     for i in range(n):
-        text = course_yaml(random_course_data(seed, i, p), seed, i)
+        data = random_course_data(seed, i, p)
+        if map_error is not None:
+            data = with_map_error(data, map_error, np.random.default_rng([seed, i, MAP_STREAM]))
+        text = course_yaml(data, seed, i)
         path = out / f"course_{i:04d}.yaml"
         write_atomic(path, text)
         files.append(path)
@@ -239,6 +250,7 @@ def generate_courses(
         "seed": seed,
         "n": n,
         "params": dataclasses.asdict(p),
+        "map_error": map_error,
         "files": digests,
     }
     body = json.dumps(manifest, indent=2, sort_keys=True)

@@ -2,8 +2,8 @@
 
 Its keys, in order, are the `run --json` contract: the course and its settings, the planner,
 every outcome metric by name (`RunResult.metrics`), the path taken, the replans, the mean
-speed, where the time went against the top speed (`time_lost.time_lost_s`), and the
-planner's events when it records decisions.
+speed, where the time went against the top speed (`time_lost.time_lost_s`), how well it
+knew the ground's friction (`mu_estimate`), and the planner's events when it records decisions.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from typing import Any
 
 from terrain_speed.sim.loop import RunResult
 from terrain_speed.studies.faults import Fault
+from terrain_speed.studies.mu_estimate import mu_estimate_metrics
 from terrain_speed.studies.time_lost import time_lost_s
 from terrain_speed.vehicle.jackal import VehicleParams
 from terrain_speed.world.course import Course
@@ -43,6 +44,7 @@ def run_summary(
     }
     decisions = result.info.get("decisions")
     out["time_lost_s"] = time_lost_s(result.traces, result.time_s, TOP_SPEED_MPS, decisions)
+    out.update(mu_estimate_metrics(course, result.traces, decisions))
     if decisions is not None:
         out["events"] = decisions["events"]
     return out

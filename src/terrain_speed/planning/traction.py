@@ -1,0 +1,196 @@
+"""Feeling the ground: an online estimate of mu per map surface, from the Jackal's own sensors.
+
+The accelerometer reads specific force, the contact forces per unit mass, so gravity, and
+with it the slope, drops out of what it says about the tyres: the friction they use is
+u = |f_xy| / f_z. Low-passed over `filter_s`, u bounds mu from below wherever they grip
+(mu >= u / `grip_margin`). Where they slide (the encoders' surface speed leaves the body's
+speed by `slip_mps` plus `slip_ratio` of it, both sides turning alike) they are at their
+limit and the force along the slip is mu times the normal force. Per surface the estimator
+keeps that ratio over the sliding ticks (faded sums of both raw forces, with the residuals
+for its standard error: MuJoCo's contact chatter puts up to +-3 m/s2 on single samples, which
+the sums average out), forgotten over `forget_m` of travel so that newer evidence counts more.
+
+The friction a surface is planned with (`Belief`): the map's until the sliding evidence puts
+mu below map / `map_tolerance` with confidence; from then on ("felt") the evidence's lower
+bound or the grip proven since the last slide, whichever is higher, until the tyres prove
+the map's grip again. Where the map says unknown: the grip proven (at least `unknown_mu`)
+until slides are seen, then as felt. Speed-ups on felt and unknown surfaces probe them
+(`probing`): they rise faster, so they either prove more grip or slide and measure mu.
+
+It follows friction estimation at the limit of adhesion (Gustafsson, "Slip-based tire-road
+friction estimation", Automatica 33(6), 1997; Rajamani et al., "Algorithms for real-time
+estimation of individual wheel tire-road friction coefficients", IEEE/ASME Trans.
+Mechatronics 17(6), 2012), reduced to what a skid-steer's IMU and encoders give.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from terrain_speed.control.controller import Observation
+from terrain_speed.planning.settings import EstimatorSettings
+from terrain_speed.vehicle.jackal import VehicleParams
+
+GRAVITY_MPS2 = 9.81
+WHEEL_RADIUS_M = VehicleParams().wheel_radius_m
+MIN_NORMAL_SHARE = 0.3  # a filtered normal force under this share of g: airborne, no reading
+MU_FLOOR = 0.001  # the course format's lowest mu: no bound goes below it
+
+SOURCE_MAP = "map"  # planned with the map's mu: nothing contradicts it
+SOURCE_FELT = "felt"  # the evidence's lower bound: the ground is below the map, or was unknown
+SOURCE_PROVEN = "proven"  # an unknown surface: the grip the tyres have proven so far
+SOURCE_UNKNOWN = "unknown"  # an unknown surface not felt yet: the most slippery plausible mu
+
+
+@dataclasses.dataclass(frozen=True)
+class Belief:
+    """What one surface's friction is believed to be, and the mu it is planned with."""
+
+    planning_mu: float
+    source: str  # SOURCE_*
+    estimate_mu: float  # the sliding evidence's estimate (nan: none yet)
+    bound_mu: float  # the bound planned with: the evidence's lower bound, or the grip proven
+
+
+class _Evidence:
+    """One surface's sliding ticks (faded sums), the grip proven since the last of them, and
+    whether they have contradicted the map."""
+
+    __slots__ = ("felt", "grip_mu", "sums")
+
+    def __init__(self) -> None:
+        self.sums = [0.0] * 6  # w, w f, w n, w2 f f, w2 f n, w2 n n
+        self.grip_mu = 0.0
+        self.felt = False
+
+    @property
+    def windows(self) -> float:
+        """Returns the sliding evidence's weight, in filter windows."""
+        return self.sums[0]
+
+    def fade(self, keep: float) -> None:
+        k2, s = keep * keep, self.sums
+        s[0] *= keep
+        s[1] *= keep
+        s[2] *= keep
+        s[3] *= k2
+        s[4] *= k2
+        s[5] *= k2
+
+    def add(self, weight: float, force: float, normal: float) -> None:
+        """Adds a sliding tick: the force along the slip and the normal force (per mass)."""
+        s, w2 = self.sums, weight * weight
+        s[0] += weight
+        s[1] += weight * force
+        s[2] += weight * normal
+        s[3] += w2 * force * force
+        s[4] += w2 * force * normal
+        s[5] += w2 * normal * normal
+        self.grip_mu = 0.0  # grip is proven afresh after each slide
+
+    def clear(self) -> None:
+        self.sums = [0.0] * 6
+        self.felt = False
+
+    def bounds(self, s: EstimatorSettings) -> tuple[float, float, float]:
+        """Returns (estimate, lower, upper) of mu: the ratio of the summed forces and its
+        standard error (fading scales both alike, so it keeps its confidence)."""
+        _, f, n, ff, fn, nn = self.sums
+        mu = f / n
+        residual = max(0.0, ff - 2.0 * mu * fn + mu * mu * nn)
+        err = s.confidence_z * max(math.sqrt(residual) / n, s.sample_std_share * abs(mu))
+        return mu, max(MU_FLOOR, mu - err), mu + err
+
+
+class TractionEstimator:
+    """Filters the IMU and encoders each tick and keeps the evidence per map surface."""
+
+    def __init__(self, settings: EstimatorSettings, map_mus: list[float], dt_s: float):
+        self.settings = settings
+        self.map_mus = map_mus  # per surface (nan: unknown)
+        self._alpha = min(1.0, dt_s / settings.filter_s)
+        self._alpha_fast = min(1.0, 3.0 * self._alpha)  # slides start and end sharply
+        self._dt_s = dt_s
+        self._evidence = [_Evidence() for _ in map_mus]
+        self._f = [0.0, 0.0, GRAVITY_MPS2]  # the specific force, low-passed (body frame)
+        self._slip = 0.0
+        self.used_mu = 0.0  # the filtered friction in use (for the trace)
+        self.sliding = False
+
+    def update(self, obs: Observation, surface: int) -> None:
+        """Takes one tick's readings with the vehicle on map surface `surface`."""
+        s = self.settings
+        ax, ay, az = obs.accel_mps2
+        fl, fr, rl, rr = obs.wheel_speeds_radps
+        wheels = WHEEL_RADIUS_M * 0.25 * (fl + fr + rl + rr)
+        slip = wheels - obs.speed_mps
+        self._slip += self._alpha_fast * (slip - self._slip)
+        along, across, normal = self._forces(ax, ay, az)
+        keep = math.exp(-abs(obs.speed_mps) * self._dt_s / s.forget_m)
+        for ev in self._evidence:
+            ev.fade(keep)
+        self.sliding = False
+        if normal < MIN_NORMAL_SHARE * GRAVITY_MPS2:
+            return
+        self.used_mu = math.hypot(along, across) / normal
+        ev = self._evidence[surface]
+        # A skid-steer turns by scrubbing: its body runs slower than its wheels' mean, so
+        # slip is read only while the two sides turn alike.
+        limit = s.slip_mps + s.slip_ratio * abs(wheels)
+        turning = WHEEL_RADIUS_M * 0.5 * abs(fr + rr - fl - rl) > limit
+        moving = max(abs(obs.speed_mps), abs(wheels)) > s.slip_mps
+        steady = abs(slip) > limit and slip * self._slip > 0.0  # this tick's slip agrees
+        self.sliding = abs(self._slip) > limit and steady and moving and not turning
+        if self.sliding:
+            # The friction force's direction is the filtered force's; this tick's reading
+            # projected on it is unbiased however the vehicle slides (along or sideways).
+            size = math.hypot(along, across)
+            ev.add(self._alpha, (ax * along + ay * across) / size if size > 0.0 else 0.0, az)
+        else:
+            proven = max(0.0, math.hypot(along, across) - s.grip_noise_mps2) / normal
+            ev.grip_mu = max(ev.grip_mu, proven / s.grip_margin)
+        self._judge_map(ev, self.map_mus[surface])
+
+    def _forces(self, ax: float, ay: float, az: float) -> tuple[float, float, float]:
+        """Returns the accelerometer's specific force, low-passed (along, across, normal)."""
+        a, f = self._alpha, self._f
+        f[0] += a * (ax - f[0])
+        f[1] += a * (ay - f[1])
+        f[2] += a * (az - f[2])
+        return f[0], f[1], f[2]
+
+    def _judge_map(self, ev: _Evidence, map_mu: float) -> None:
+        """Marks the map contradicted when the evidence puts mu below map / tolerance with
+        confidence; trusts it again once the tyres have proven the map's grip."""
+        s = self.settings
+        if math.isnan(map_mu):
+            return
+        if ev.felt and ev.grip_mu >= map_mu / s.map_tolerance:
+            ev.clear()
+        elif not ev.felt and ev.windows >= s.min_samples:
+            ev.felt = ev.bounds(s)[2] < map_mu / s.map_tolerance
+
+    def belief(self, surface: int) -> Belief:
+        """Returns the belief on `surface` and the mu it is planned with."""
+        s, ev = self.settings, self._evidence[surface]
+        map_mu = self.map_mus[surface]
+        estimate = bound = math.nan
+        if ev.windows > 0.0 and ev.sums[2] > 0.0:
+            estimate, bound, _ = ev.bounds(s)
+        if not math.isnan(map_mu):
+            if not ev.felt:
+                return Belief(map_mu, SOURCE_MAP, estimate, bound)
+            planned = min(map_mu, max(bound, ev.grip_mu))
+            return Belief(planned, SOURCE_FELT, estimate, planned)
+        if ev.windows >= s.min_samples:
+            planned = max(bound, ev.grip_mu, MU_FLOOR)
+            return Belief(planned, SOURCE_FELT, estimate, planned)
+        if ev.grip_mu > s.unknown_mu:
+            return Belief(ev.grip_mu, SOURCE_PROVEN, estimate, ev.grip_mu)
+        return Belief(s.unknown_mu, SOURCE_UNKNOWN, estimate, bound)
+
+    def probing(self, surface: int) -> bool:
+        """Returns whether speed-ups on `surface` probe it: its mu is unknown or felt below
+        the map, so a faster rise either proves more grip or slides (and measures mu)."""
+        return self._evidence[surface].felt or math.isnan(self.map_mus[surface])

@@ -1,0 +1,47 @@
+"""How well a run knew the ground: the planning mu against the ground's mu under the vehicle.
+
+Per tick, the decision trace's `mu_surface` (the friction the surface under the vehicle was
+planned with) is compared with the ground's friction at the recorded pose, which only the
+study sees. `mu_estimate_error` is the absolute error's median and worst over the ticks the
+planner recorded a belief; `mu_overestimate_m` the metres driven while the planning mu was
+above the ground's (the stretches the planner believed it had more grip than it had).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from terrain_speed.studies.time_lost import distances_m
+from terrain_speed.world.course import Course
+
+OVERESTIMATE_TOLERANCE = 1e-6  # equal up to rounding is no over-estimate
+
+
+def mu_estimate_metrics(
+    course: Course, traces: Mapping[str, np.ndarray], decisions: Mapping[str, Any] | None
+) -> dict[str, Any]:
+    """Returns {"mu_estimate_error": {"median", "worst"}, "mu_overestimate_m"} (None where
+    the run recorded no belief: a baseline, or the estimator off)."""
+    empty = {"mu_estimate_error": None, "mu_overestimate_m": None}
+    if decisions is None or "mu_surface" not in decisions:
+        return empty
+    n = min(len(traces.get("time_s", ())), len(decisions["mu_surface"]))
+    planned = np.asarray(decisions["mu_surface"][:n], dtype=float)
+    known = np.isfinite(planned)
+    if n == 0 or not known.any():
+        return empty
+    x = np.asarray(traces["x_m"][:n], dtype=float)
+    y = np.asarray(traces["y_m"][:n], dtype=float)
+    ground = np.asarray(course.friction_at(x, y), dtype=float)
+    error = np.abs(planned - ground)[known]
+    over = known & (planned > ground + OVERESTIMATE_TOLERANCE)
+    return {
+        "mu_estimate_error": {
+            "median": round(float(np.median(error)), 4),
+            "worst": round(float(np.max(error)), 4),
+        },
+        "mu_overestimate_m": round(float(np.sum(distances_m(traces)[:n][over])), 3),
+    }

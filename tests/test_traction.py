@@ -1,0 +1,147 @@
+"""Feeling the ground (`planning.traction`, `planning.belief_map`): the estimator's belief
+from synthetic readings, and the planner planning on it (unknown surfaces, a map that is
+contradicted, a map that holds)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from fakes import AnalyticModels, reset_planner
+
+from terrain_speed.control.controller import Observation
+from terrain_speed.planning import AdaptivePlanner, params_with
+from terrain_speed.planning.belief_map import BeliefMap, unknown_overrides
+from terrain_speed.planning.settings import EstimatorSettings
+from terrain_speed.planning.traction import (
+    SOURCE_FELT,
+    SOURCE_MAP,
+    SOURCE_PROVEN,
+    SOURCE_UNKNOWN,
+    WHEEL_RADIUS_M,
+    TractionEstimator,
+)
+from terrain_speed.world.course import build_course
+from terrain_speed.world.course_schema import parse_course
+
+G = 9.81
+DT = 0.02
+ZONE = [[4, -2], [8, -2], [8, 2], [4, 2]]
+
+
+def _reading(t: float, v: float, wheels_mps: float, accel_x: float) -> Observation:
+    w = wheels_mps / WHEEL_RADIUS_M
+    return Observation(
+        t, 0.0, 0.0, 0.0, 0.0, v, 0, 0.0, wheel_speeds_radps=(w, w, w, w),
+        accel_mps2=(accel_x, 0.0, G),
+    )  # fmt: skip
+
+
+def _drive(est: TractionEstimator, mu: float, slide: bool, seconds: float, noise: float = 0.0):
+    """Feeds `seconds` of a straight speed-up on ground of `mu`: the wheels spin ahead of
+    the body (sliding at mu g) or roll with it (gripping at half of mu g)."""
+    rng = np.random.default_rng(3)
+    v = 0.5
+    for k in range(round(seconds / DT)):
+        a = mu * G if slide else 0.5 * mu * G
+        v += a * DT
+        wheels = v + 0.5 if slide else v
+        est.update(_reading(k * DT, v, wheels, a + noise * rng.standard_normal()), 0)
+
+
+def test_a_map_without_contradiction_is_planned_as_told():
+    est = TractionEstimator(EstimatorSettings(), [0.5], DT)
+    _drive(est, 0.5, slide=False, seconds=3.0)
+    b = est.belief(0)
+    assert (b.source, b.planning_mu) == (SOURCE_MAP, 0.5)
+
+
+def test_sliding_below_the_map_is_felt_and_planned_at_its_lower_bound():
+    est = TractionEstimator(EstimatorSettings(), [0.18], DT)  # the map says twice the ground
+    _drive(est, 0.09, slide=True, seconds=2.0, noise=1.0)
+    b = est.belief(0)
+    assert b.source == SOURCE_FELT
+    assert b.estimate_mu == pytest.approx(0.09, rel=0.15)
+    assert 0.05 < b.planning_mu < 0.09  # the bound lies below the ground, not the map
+    assert est.probing(0)
+
+
+def test_sliding_at_the_map_does_not_contradict_it():
+    est = TractionEstimator(EstimatorSettings(), [0.09], DT)
+    _drive(est, 0.09, slide=True, seconds=2.0, noise=1.0)
+    b = est.belief(0)
+    assert (b.source, b.planning_mu) == (SOURCE_MAP, 0.09)
+    assert b.estimate_mu == pytest.approx(0.09, rel=0.15)
+
+
+def test_a_brief_slip_is_no_measurement():
+    est = TractionEstimator(EstimatorSettings(), [0.5], DT)
+    _drive(est, 0.05, slide=True, seconds=0.2)  # under min_samples filter windows
+    assert est.belief(0).source == SOURCE_MAP
+
+
+def test_an_unknown_surface_starts_at_the_most_slippery_and_rises_with_proven_grip():
+    s = EstimatorSettings()
+    est = TractionEstimator(s, [math.nan], DT)
+    b = est.belief(0)
+    assert (b.source, b.planning_mu) == (SOURCE_UNKNOWN, s.unknown_mu)
+    assert est.probing(0)
+    _drive(est, 0.6, slide=False, seconds=2.0)  # accelerating at 0.3 g without a slide
+    b = est.belief(0)
+    expected = (0.3 * G - s.grip_noise_mps2) / G / s.grip_margin
+    assert b.source == SOURCE_PROVEN
+    assert b.planning_mu == pytest.approx(expected, rel=0.05)
+
+
+def test_felt_evidence_is_trusted_again_once_the_map_grip_is_proven():
+    est = TractionEstimator(EstimatorSettings(), [0.3], DT)
+    _drive(est, 0.05, slide=True, seconds=2.0)  # an unmapped patch of ice
+    assert est.belief(0).source == SOURCE_FELT
+    _drive(est, 0.6, slide=False, seconds=2.0)  # then grip at 0.3 g: the map's 0.3 holds
+    assert est.belief(0).source == SOURCE_MAP
+
+
+def test_the_belief_map_answers_the_planning_mu_only_on_overridden_surfaces():
+    course = build_course(
+        parse_course(
+            {
+                "name": "b",
+                "friction": 0.8,
+                "deviation_m": 1.0,
+                "walls": False,
+                "paths": [{"name": "p", "waypoints": [[0, 0], [20, 0]]}],
+                "map": {"friction": 0.8, "zones": [{"friction": "unknown", "polygon": ZONE}]},
+            }
+        )
+    )
+    told = course.robot_map()
+    overrides = unknown_overrides(told, 0.01)
+    assert overrides == {1: 0.01}
+    x, y = np.array([1.0, 6.0]), np.array([0.0, 0.0])
+    assert np.isnan(told.friction_at(x, y)[1])
+    assert BeliefMap(told, overrides).friction_at(x, y).tolist() == [0.8, 0.01]
+    assert BeliefMap(told, {}).friction_at(x, y)[0] == 0.8
+
+
+def test_the_planner_plans_an_unknown_surface_at_the_most_slippery_mu():
+    spec = {
+        "name": "u",
+        "friction": 0.8,
+        "deviation_m": 1.0,
+        "walls": False,
+        "paths": [{"name": "p", "waypoints": [[0, 0], [20, 0]]}],
+        "map": {"friction": "unknown"},
+    }
+    course = build_course(parse_course(spec))
+    for enabled in ("true", "false"):
+        planner = AdaptivePlanner(AnalyticModels(), params_with([f"estimator.enabled={enabled}"]))
+        reset_planner(planner, course)
+        terrain = planner.terrain(0)
+        assert np.all(terrain.mu == planner.params.estimator.unknown_mu)
+
+
+def test_settings_are_range_checked():
+    with pytest.raises(ValueError, match="map_tolerance"):
+        dataclasses.replace(EstimatorSettings(), map_tolerance=0.5)

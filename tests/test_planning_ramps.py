@@ -59,8 +59,9 @@ def _descent_course(mu, down, waypoints, start_m, zones=()):  # type: ignore[no-
 def test_a_climb_whose_minimum_cannot_be_reached_in_the_room_left_is_refused():
     # From rest, 3 m before the ramp: at the braking deceleration used as acceleration
     # (mu 0.5: a = 0.7 g 0.5 = 3.4 m/s^2) the 3 - 1.5 m run-up reaches 3.2 m/s; on mu 0.1 (a =
-    # 0.69 m/s^2) only 1.4 m/s, short of the 1.8 m/s the climb needs.
-    climb = {"at_m": 3.0, "length_m": 1.0, "angle_rad": 0.05}
+    # 0.69 m/s^2) only 1.4 m/s, short of the 1.8 m/s the climb needs (0.09 rad: friction
+    # alone does not hold the vehicle there, tan a > 0.8 mu).
+    climb = {"at_m": 3.0, "length_m": 1.0, "angle_rad": 0.09}
     for mu, refused in ((0.5, False), (0.1, True)):
         course = course_of([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb]}], mu)
         planner, judged = _first_judgement(FastClimbModels(), course)
@@ -68,6 +69,15 @@ def test_a_climb_whose_minimum_cannot_be_reached_in_the_room_left_is_refused():
         if refused:
             assert "from 0.00 m/s the 3.0 m left reach only" in judged["reason"]
             assert planner.halted is not None
+
+
+def test_a_climb_friction_holds_needs_no_run_up():
+    # 0.05 rad on mu 0.1 (tan a <= 0.8 mu): the vehicle can speed up on the slope itself.
+    climb = {"at_m": 3.0, "length_m": 1.0, "angle_rad": 0.05}
+    course = course_of([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb]}], 0.1)
+    planner, judged = _first_judgement(FastClimbModels(), course)
+    assert judged["traversable"], judged["reason"]
+    assert planner.halted is None
 
 
 @pytest.mark.parametrize(

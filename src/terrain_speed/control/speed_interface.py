@@ -7,6 +7,7 @@ implements it with numpy networks, and tests may implement it with plain functio
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Sequence
 from typing import Protocol
 
@@ -15,6 +16,19 @@ import numpy as np
 # The ramp trials run out this far past the ramp's end, straight on the ramp's own mu: what the
 # ramp models vouch for past a ramp (trials.RampTrial.run_out_m is this value).
 RAMP_RUN_OUT_M = 1.5
+
+# Friction alone holds the vehicle on a slope with this margin when tan|angle| <= margin * mu
+# (a block on an incline, mu cos a >= sin a; four driven wheels carry the whole weight). The
+# ramp labels put the static limit near tan a / mu ~ 0.85-1.1 (mu 0.5: 0.4 rad climbs at the
+# slowest speed at every trained length, 0.5 rad needs more speed the longer it is), so 0.8
+# keeps 20% of friction in reserve. The models judge longer ramps than trained by it; the
+# planner lets such a climb start from any speed (it can speed up on the slope itself).
+STATIC_HOLD_MARGIN = 0.8
+
+
+def statically_holdable(angle_abs_rad: float, mu: float) -> bool:
+    """Returns whether friction alone holds the vehicle on a slope: tan|a| <= margin * mu."""
+    return math.tan(angle_abs_rad) <= STATIC_HOLD_MARGIN * mu
 
 
 @dataclasses.dataclass(frozen=True)

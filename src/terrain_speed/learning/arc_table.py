@@ -28,12 +28,23 @@ from terrain_speed.artifacts import ProblemError, write_atomic
 ARC_FILE = "arc_speeds.json"
 FORMAT_VERSION = 1
 AXES = ("turn_rad", "mu", "radius_m", "delta_m")
-# Where a query below an axis' grid stands: the gentlest turn's row, else none (nan).
-_BELOW_STANDS = {"turn_rad": True, "mu": False, "radius_m": False, "delta_m": False}
 
 
 class ArcTableError(ProblemError):
     """An arc-speed file that is missing a field, corrupt or mismatched."""
+
+
+def _cell(
+    axis: np.ndarray, q: np.ndarray, below_stands: bool
+) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray]:
+    """Returns the grid indices bracketing each query (both the point's own on a grid value;
+    the ends past the grid) and whether it lies below the grid where nothing stands there."""
+    k = np.searchsorted(axis, q)  # axis[k-1] < q <= axis[k]
+    hi = np.minimum(k, len(axis) - 1)
+    on_grid = np.abs(axis[hi] - q) <= 1e-12 + 1e-9 * np.abs(q)
+    lo = np.where(on_grid, hi, np.maximum(k - 1, 0))
+    below = q < axis[0] * (1.0 - 1e-9)
+    return (lo, hi), (np.zeros(q.shape, dtype=bool) if below_stands else below)
 
 
 def _digest(body: dict[str, Any]) -> str:
@@ -65,26 +76,40 @@ class ArcTable:
     ) -> np.ndarray:
         """Returns the least label over the grid cell around each query (nan outside)."""
         asked = (np.asarray(q, dtype=float) for q in (turn_rad, mu, radius_m))
-        queries = list(np.broadcast_arrays(*asked))
-        queries.append(np.full(queries[0].shape, float(delta_m)))
-        lo_hi = []
-        outside = np.zeros(queries[0].shape, dtype=bool)
-        for axis, q, name in zip(self.axes, queries, AXES, strict=True):
-            k = np.searchsorted(axis, q)  # axis[k-1] < q <= axis[k]
-            hi = np.minimum(k, len(axis) - 1)
-            lo = np.where(np.isclose(axis[hi], q, rtol=1e-9, atol=1e-12), hi, np.maximum(k - 1, 0))
-            below = q < axis[0] * (1.0 - 1e-9)
-            if not _BELOW_STANDS[name]:
-                outside |= below
-            if name == "turn_rad":
-                outside |= q > axis[-1] * (1.0 + 1e-9)  # sharper than any trial
-            lo_hi.append((lo, hi))
-        least = np.full(queries[0].shape, np.inf)
-        for corner in np.ndindex(2, 2, 2, 2):
-            idx = tuple(lo_hi[a][c] for a, c in enumerate(corner))
-            least = np.minimum(least, self.speed_mps[idx])
-        finite = np.logical_and.reduce([np.isfinite(q) for q in queries])
-        return np.where(outside | ~finite, np.nan, least)
+        t, m, r = np.broadcast_arrays(*asked)
+        table = self._at_delta(float(delta_m))
+        if table is None:
+            return np.full(t.shape, np.nan)
+        (t_lo, t_hi), t_out = _cell(self.axes[0], t, below_stands=True)
+        (m_lo, m_hi), m_out = _cell(self.axes[1], m, below_stands=False)
+        (r_lo, r_hi), r_out = _cell(self.axes[2], r, below_stands=False)
+        t_out |= t > self.axes[0][-1] * (1.0 + 1e-9)  # sharper than any trial
+        n_mu, n_r = table.shape[1], table.shape[2]
+        flat = table.ravel()
+        least = np.full(t.shape, np.inf)
+        for ti in (t_lo, t_hi):
+            for mi in (m_lo, m_hi):
+                row = (ti * n_mu + mi) * n_r
+                np.minimum(least, flat.take(row + r_lo), out=least)
+                np.minimum(least, flat.take(row + r_hi), out=least)
+        bad = t_out | m_out | r_out | ~(np.isfinite(t) & np.isfinite(m) & np.isfinite(r))
+        return np.where(bad, np.nan, least)
+
+    def _at_delta(self, delta_m: float) -> np.ndarray | None:
+        """Returns the table's least over the delta cell around `delta_m` (a 3-D table, cached
+        per delta: a planner asks one), or None outside the grid."""
+        cache: dict[float, np.ndarray | None] = self.__dict__.setdefault("_delta_cache", {})
+        if delta_m not in cache:
+            (lo, hi), out = _cell(self.axes[3], np.array([delta_m]), below_stands=False)
+            ok = np.isfinite(delta_m) and not bool(out[0])
+            cache[delta_m] = (
+                np.ascontiguousarray(
+                    np.minimum(self.speed_mps[..., int(lo[0])], self.speed_mps[..., int(hi[0])])
+                )
+                if ok
+                else None
+            )
+        return cache[delta_m]
 
     def save(self, models_dir: Path) -> Path:
         """Writes `arc_speeds.json` (with the sha256 of its body) atomically."""

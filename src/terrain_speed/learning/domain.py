@@ -11,23 +11,12 @@ import bisect
 import itertools
 import math
 
+from terrain_speed.control.speed_interface import STATIC_HOLD_MARGIN, statically_holdable
 from terrain_speed.learning.network import Network
 
 # Relative slack on the trained box: grid values pass through JSON and float32 round trips.
 DOMAIN_TOL = 1e-6
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]  # (lo, hi) per input
-
-# A ramp longer than trained is judged at the trained maximum length only if friction alone
-# holds the vehicle on it with this margin: tan|angle| <= margin * mu (a block on an incline,
-# mu cos a >= sin a; four driven wheels carry the whole weight). The ramp labels put the static
-# limit near tan a / mu ~ 0.85-1.1 (mu 0.5: 0.4 rad climbs at the slowest speed at every trained
-# length, 0.5 rad needs more speed the longer it is), so 0.8 keeps 20% of friction in reserve.
-STATIC_HOLD_MARGIN = 0.8
-
-
-def statically_holdable(angle_abs_rad: float, mu: float) -> bool:
-    """Returns whether friction alone holds the vehicle on a slope: tan|a| <= margin * mu."""
-    return math.tan(angle_abs_rad) <= STATIC_HOLD_MARGIN * mu
 
 
 def check_finite(where: str, **values: float) -> None:

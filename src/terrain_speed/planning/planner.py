@@ -4,8 +4,9 @@ At reset it senses every path's terrain (`terrain`), refuses the turns no trial 
 (`refusals`) and ranks the paths (`routing`). Every tick is a short pipeline over those
 parts, steering with the same pure pursuit as every baseline (section V-A):
 
-    check inputs -> blockers (ramps, refused turns; replan) -> flat speed (reaction rule)
-    -> eq. 4 (alignment) -> speed decision (ramp bounds) -> guards -> record
+    check inputs -> feel the ground (traction) -> blockers (ramps, refused turns; replan)
+    -> flat speed (reaction rule) -> eq. 4 (alignment) -> speed decision (ramp bounds)
+    -> guards -> record
 
 `decision_trace()` returns, per tick, the inputs, the prediction and its sigma, the active
 bound and why it was active (`trace.TickDecision`). The planner sees the learned models only

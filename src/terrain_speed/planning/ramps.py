@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from terrain_speed.control.speed_interface import SpeedModels, SpeedPrediction
+from terrain_speed.control.speed_interface import SpeedModels, SpeedPrediction, statically_holdable
 from terrain_speed.planning.corner_friction import MU_TOL
 from terrain_speed.planning.envelope import GRAVITY_MPS2, braking_envelope
 from terrain_speed.planning.horizon import mu_and_horizon
@@ -170,6 +170,8 @@ class RampJudge:
         on mu 0.1 was otherwise taken at once after a replan, and the vehicle hit the wall.)"""
         if not _finite(s_m, speed_mps):
             return ""
+        if statically_holdable(abs(ramp.angle_rad), ramp.mu):
+            return ""  # friction holds the vehicle on it: it can speed up on the slope itself
         p = self.params
         terrain = self.terrains[k]
         i = min(len(terrain.path) - 1, int(np.searchsorted(terrain.path.s_m, s_m)))

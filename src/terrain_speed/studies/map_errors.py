@@ -5,8 +5,8 @@ course with a map error is the same ground as the course without one, drawn from
 seed and index):
 
 - `over`: every surface over-estimated, each by its own factor in [1.5, 2.5];
-- `unmapped`: low-mu patches (3-10x below the floor) laid on the ground at corners, missing
-  from the map (which is the ground without them);
+- `unmapped`: low-mu patches (3-10x below the floor, not under the trials' lowest mu) laid
+  on the ground at corners, missing from the map (which is the ground without them);
 - `unknown`: the map knows the surfaces' extents but not one friction.
 """
 
@@ -86,7 +86,9 @@ def _unmapped(data: dict[str, Any], rng: np.random.Generator) -> dict[str, Any]:
         patch = box(x - half, y - half, x + half, y + half)
         if any(patch.intersects(r) for r in raised):
             continue  # a ramp keeps one friction
-        mu = round(max(PATCH_MU_MIN, data["friction"] / rng.uniform(*PATCH_DIVISOR)), 4)
+        mu = round(data["friction"] / rng.uniform(*PATCH_DIVISOR), 4)
+        if mu < PATCH_MU_MIN:
+            continue  # below what the trials ran on: no patch on ground already that slippery
         corners = np.round(np.asarray(patch.exterior.coords)[:-1], 3).tolist()
         out["zones"] = [*out.get("zones", []), {"friction": mu, "polygon": corners}]
     return {**out, "map": told}

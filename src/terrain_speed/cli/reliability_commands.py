@@ -179,10 +179,15 @@ def campaign(
         outcome = run_campaign(course_dir, choice, settings, on_record=_progress)
     for w in outcome.warnings:
         print(f"warning: {w}", file=sys.stderr)
-    s = outcome.summary
     if json_out:
-        print_json({**s, "ran": outcome.ran, "skipped": outcome.skipped})
-        return
+        print_json({**outcome.summary, "ran": outcome.ran, "skipped": outcome.skipped})
+    else:
+        _print_outcome(outcome)
+
+
+def _print_outcome(outcome: Any) -> None:
+    """Prints a campaign's summary as a few lines."""
+    s = outcome.summary
     print(f"{s['planner']}: {s['courses']} course(s), ran {outcome.ran}, skipped {outcome.skipped}")
     print(
         f"  succeeded {s['succeeded']}; flips {s['flips']}, wall contacts {s['wall_contacts']}, "

@@ -22,7 +22,7 @@ from typing import Any
 from terrain_speed.control.controller import Observation
 from terrain_speed.control.speed_interface import SpeedModels
 from terrain_speed.planning.alignment import AlignmentCheck
-from terrain_speed.planning.belief_map import BeliefMap, surface_mus, unknown_overrides
+from terrain_speed.planning.belief_map import GroundBelief
 from terrain_speed.planning.corner_friction import corner_mus, turn_mus
 from terrain_speed.planning.guards import (
     Runaway,
@@ -58,7 +58,6 @@ from terrain_speed.planning.trace import (
     DecisionTrace,
     TickDecision,
 )
-from terrain_speed.planning.traction import SOURCE_MAP, Belief, TractionEstimator
 from terrain_speed.planning.turn_speed import TurnSpeeds
 from terrain_speed.vehicle.pursuit import yaw_rate_radps
 from terrain_speed.world.course_map import CourseMap
@@ -79,7 +78,6 @@ class AdaptivePlanner:
         self._course: CourseMap | None = None
         self._trace = DecisionTrace()
         self._sensed_once = False
-        self._surface = 0
 
     # --- Controller protocol ---------------------------------------------------------------
     def reset(self, course: CourseMap, paths: list[ResampledPath]) -> None:
@@ -108,14 +106,8 @@ class AdaptivePlanner:
         self._paths, self._names, self._models = paths, names, models
         self._rule = reaction_rule(models, speeds, p)
         self._alignment = AlignmentCheck(p, self.delta_flat_m)
-        self._overrides = unknown_overrides(course, p.estimator.unknown_mu)
-        self._estimator = (
-            TractionEstimator(p.estimator, surface_mus(course), p.control_dt_s)
-            if p.estimator.enabled
-            else None
-        )
-        self._belief: Belief | None = None
-        self._sensed_once, self._surface = False, 0
+        self._ground = GroundBelief(course, p.estimator, p.control_dt_s)
+        self._sensed_once = False
         self._sense(priority)
         if p.routing.cost == "time" and len(paths) > 1:
             self.active_path = self._router.rank_by_time(speeds)
@@ -138,8 +130,12 @@ class AdaptivePlanner:
         fault = observation_fault(obs, len(self._terrains[self.active_path].path))
         if fault:
             return self._fallback(obs, fault)
-        if self._estimator is not None:
-            self._feel(obs)
+        surfaces = self._terrains[self.active_path].surface
+        events = self._ground.feel(obs, int(surfaces[min(obs.path_index, len(surfaces) - 1)]))
+        for event in events:
+            self._trace.event(event)
+        if events:
+            self._sense(self._router.priority)  # the belief moved: sense the terrain anew
         if not self._ranked_at_start:
             self._ranked_at_start = True
             ranks = self.params.routing.cost == "time" and len(self._terrains) > 1
@@ -197,7 +193,7 @@ class AdaptivePlanner:
         of the surfaces the belief departs on), judges its ramps and refuses its turns."""
         assert self._course is not None
         p, models, speeds = self.params, self._models, self._speeds
-        view: Any = BeliefMap(self._course, self._overrides) if self._overrides else self._course
+        view: Any = self._ground.view()
         terrains = sense_paths(view, self._paths, models, p, self._judged_turn_mus)
         self._terrains = terrains
         judge = self._judge = RampJudge(terrains, models, speeds, p, self._names, self._trace)
@@ -209,42 +205,6 @@ class AdaptivePlanner:
             router.adopt(old)
         self._router = router
         self._sensed_once = True
-
-    def _feel(self, obs: Observation) -> None:
-        """Takes the tick's readings into the traction estimate and senses the terrain again
-        when a surface's planning mu has moved by `resense_ratio`."""
-        est = self._estimator
-        assert est is not None
-        terrain = self._terrains[self.active_path]
-        i = min(max(obs.path_index, 0), len(terrain.surface) - 1)
-        surface = int(terrain.surface[i])
-        est.update(obs, surface)
-        self._belief = est.belief(surface)
-        self._surface = surface
-        ratio = self.params.estimator.resense_ratio
-        moved = {}
-        for k, map_mu in enumerate(est.map_mus):
-            planned = self._overrides.get(k, map_mu)
-            b = self._belief if k == surface else est.belief(k)
-            if b.planning_mu > planned * ratio or b.planning_mu * ratio < planned:
-                moved[k] = b
-        if not moved:
-            return
-        for k, b in moved.items():
-            if b.source == SOURCE_MAP:
-                self._overrides.pop(k, None)
-            else:
-                self._overrides[k] = b.planning_mu
-            self._trace.event(
-                f"t={obs.time_s:.2f} s: surface {k} planned at mu={b.planning_mu:.3g} "
-                f"({b.source}; map {est.map_mus[k]:g})"
-            )
-        self._sense(self._router.priority)
-
-    def _belief_fields(self) -> tuple[float, float, str]:
-        """Returns the trace's belief columns for this tick."""
-        b = self._belief
-        return (math.nan, math.nan, "") if b is None else (b.planning_mu, b.bound_mu, b.source)
 
     # --- the tick --------------------------------------------------------------------------
     def _plan(self, obs: Observation) -> tuple[float, float] | Refusal:
@@ -295,7 +255,7 @@ class AdaptivePlanner:
         self._target_mps = v
         mu_tyres = terrain.mu_under(i)
         share = p.traction.misaligned_share if align.held or align.loose else 1.0
-        if self._estimator is not None and self._estimator.probing(self._surface):
+        if self._ground.probing():
             share *= p.estimator.probe_share  # an unknown surface: the speed-up probes it
         limit = traction_limit_mps(self._previous_mps, obs.speed_mps, mu_tyres, share, p)
         if v > limit:
@@ -318,7 +278,7 @@ class AdaptivePlanner:
         pred = TickDecision.flat_fields(flat.prediction)
         row = (obs.time_s, k, s, obs.speed_mps, reach.mu, flat.lookahead_m, flat.theta_rad, *pred)
         aligned = self._alignment.aligned_ticks
-        belief = self._belief_fields()
+        belief = self._ground.fields()
         self._trace.record(TickDecision(*row, aligned, bound, bound_mps, why, v, *belief))
         return v, w
 
@@ -415,7 +375,7 @@ class AdaptivePlanner:
                 self._alignment.aligned_ticks,
                 bound,
                 why,
-                self._belief_fields(),
+                self._ground.fields(),
             )  # fmt: skip
         )
         return 0.0, w

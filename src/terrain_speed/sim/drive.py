@@ -1,9 +1,10 @@
 """One closed-loop run, a tick at a time: observe the vehicle, then apply a command.
 
-`Simulation.run` drives a `Controller` through a `Drive`; an environment (`studies.gym_env`)
-drives one with an agent's commands. Each tick `observe` returns what a controller sees (or
-None once the run has ended, `ending` says how) and `apply` checks the controller's verdict,
-maps (v, omega) to the wheels (section III-A), records the tick and steps the physics.
+`Simulation.run` drives a `Controller` through a `Drive`; the Gymnasium environment
+(`envs.course_env`) drives one with an agent's commands. Each tick `observe` returns what a
+controller sees (or None once the run has ended, `ending` says how) and `apply` checks the
+controller's verdict, maps (v, omega) to the wheels (section III-A), records the tick and
+steps the physics.
 """
 
 from __future__ import annotations

@@ -20,7 +20,10 @@ import numpy as np
 
 from terrain_speed.control.controller import Observation
 from terrain_speed.planning.envelope import GRAVITY_MPS2
+from terrain_speed.planning.ramp_bounds import near_ramp
 from terrain_speed.planning.settings import VEHICLE_TRACK_M, PlannerParams
+from terrain_speed.planning.terrain import PathTerrain
+from terrain_speed.planning.trace import BOUND_STALE
 from terrain_speed.world.geometry import wrap_angle
 
 SplitMu = Callable[[Observation], bool]  # whether the two tracks are on split mu now
@@ -157,3 +160,32 @@ class Runaway:
         )
         self.event(f"t={obs.time_s:.2f} s: {why}")
         return why
+
+
+def stale_pose_decision(
+    obs: Observation,
+    terrain: PathTerrain,
+    s_m: float,
+    decided: tuple[float, str, float, str],
+    p: PlannerParams,
+) -> tuple[float, str, float, str]:
+    """Returns (speed, bound, bound value, why) capped for an old pose: the vehicle may be up
+    to v * age further along than it believes, and steers on an old heading. Near a ramp the
+    band is kept (no stop on a slope)."""
+    v, bound, bound_mps, why = decided
+    age = float(getattr(obs, "pose_age_s", 0.0))
+    if not age > p.stale_pose.after_s:
+        return decided
+    drift = max(obs.speed_mps * age, 0.0)
+    if near_ramp(terrain.ramps, s_m, p.envelope_reach_m + drift, p.ramps.exit_margin_m):
+        kept = f"; pose {age:.2f} s old but on a ramp: its band kept (no stop on a slope)"
+        return v, bound, bound_mps, why + kept
+    cap = stale_pose_cap(age, p)
+    if v <= cap:
+        return decided
+    why = (
+        f"pose {age:.2f} s old: capped at {cap:.2f} m/s"
+        if cap > 0.0
+        else f"pose {age:.2f} s old (>= {p.stale_pose.stop_age_s:g} s): stop until fresh"
+    )
+    return cap, BOUND_STALE, cap, why

@@ -29,7 +29,7 @@ from terrain_speed.planning.guards import (
     Unpin,
     observation_fault,
     pose_usable,
-    stale_pose_cap,
+    stale_pose_decision,
     traction_limit_mps,
 )
 from terrain_speed.planning.memo import MemoModels
@@ -52,7 +52,6 @@ from terrain_speed.planning.trace import (
     BOUND_HALT,
     BOUND_HOLD,
     BOUND_RUNAWAY,
-    BOUND_STALE,
     BOUND_SWITCH,
     BOUND_TRACTION,
     DecisionTrace,
@@ -248,7 +247,9 @@ class AdaptivePlanner:
         bound_mps = align.speed_mps
         if ramp_kind is not None:
             bound, bound_mps, why = ramp_kind, ramp_mps, ramps.why.get(ramp_kind, "")
-        v, bound, bound_mps, why = self._stale_pose(obs, terrain, s, (v, bound, bound_mps, why))
+        v, bound, bound_mps, why = stale_pose_decision(
+            obs, terrain, s, (v, bound, bound_mps, why), p
+        )
         v = min(max(v, 0.0), p.top_speed_mps)
         # Eq. 4 holds this target, not the command on its way up to it: under odometry noise
         # eq. 4 passes for single ticks, and a hold of the ramping command would let it rise.
@@ -281,39 +282,6 @@ class AdaptivePlanner:
         belief = self._ground.fields()
         self._trace.record(TickDecision(*row, aligned, bound, bound_mps, why, v, *belief))
         return v, w
-
-    def _stale_pose(
-        self,
-        obs: Observation,
-        terrain: PathTerrain,
-        s: float,
-        decided: tuple[float, str, float, str],
-    ) -> tuple[float, str, float, str]:
-        """Returns (speed, bound, bound value, why) capped for an old pose: the vehicle may
-        be up to v * age further along than it believes, and steers on an old heading. Near
-        a ramp the band is kept (no stop on a slope)."""
-        p = self.params
-        v, bound, bound_mps, why = decided
-        age = float(getattr(obs, "pose_age_s", 0.0))
-        if not age > p.stale_pose.after_s:
-            return decided
-        drift = max(obs.speed_mps * age, 0.0)
-        if near_ramp(terrain.ramps, s, p.envelope_reach_m + drift, p.ramps.exit_margin_m):
-            return (
-                v,
-                bound,
-                bound_mps,
-                (why + f"; pose {age:.2f} s old but on a ramp: its band kept (no stop on a slope)"),
-            )
-        cap = stale_pose_cap(age, p)
-        if v <= cap:
-            return decided
-        why = (
-            f"pose {age:.2f} s old: capped at {cap:.2f} m/s"
-            if cap > 0.0
-            else f"pose {age:.2f} s old (>= {p.stale_pose.stop_age_s:g} s): stop until fresh"
-        )
-        return cap, BOUND_STALE, cap, why
 
     def _follow(self, switch: Switch) -> None:
         """Makes `switch.path` the active path, from its point `switch.start_index` on."""

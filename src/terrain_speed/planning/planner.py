@@ -76,7 +76,6 @@ class AdaptivePlanner:
         self.halted: str | None = None
         self._course: CourseMap | None = None
         self._trace = DecisionTrace()
-        self._sensed_once = False
 
     # --- Controller protocol ---------------------------------------------------------------
     def reset(self, course: CourseMap, paths: list[ResampledPath]) -> None:
@@ -106,7 +105,6 @@ class AdaptivePlanner:
         self._rule = reaction_rule(models, speeds, p)
         self._alignment = AlignmentCheck(p, self.delta_flat_m)
         self._ground = GroundBelief(course, p.estimator, p.control_dt_s)
-        self._sensed_once = False
         self._sense(priority)
         if p.routing.cost == "time" and len(paths) > 1:
             self.active_path = self._router.rank_by_time(speeds)
@@ -134,7 +132,7 @@ class AdaptivePlanner:
         for event in events:
             self._trace.event(event)
         if events:
-            self._sense(self._router.priority)  # the belief moved: sense the terrain anew
+            self._sense(self._router.priority, self._router)  # the belief moved: anew
         if not self._ranked_at_start:
             self._ranked_at_start = True
             ranks = self.params.routing.cost == "time" and len(self._terrains) > 1
@@ -187,9 +185,10 @@ class AdaptivePlanner:
         return cols
 
     # --- sensing and feeling the ground ----------------------------------------------------
-    def _sense(self, priority: list[int]) -> None:
+    def _sense(self, priority: list[int], old: Router | None = None) -> None:
         """Senses every path's terrain on the map as believed (the map, with the planning mu
-        of the surfaces the belief departs on), judges its ramps and refuses its turns."""
+        of the surfaces the belief departs on), judges its ramps and refuses its turns; a
+        router `old` of an earlier sensing hands on its ranking and rejections."""
         assert self._course is not None
         p, models, speeds = self.params, self._models, self._speeds
         view: Any = self._ground.view()
@@ -197,13 +196,11 @@ class AdaptivePlanner:
         self._terrains = terrains
         judge = self._judge = RampJudge(terrains, models, speeds, p, self._names, self._trace)
         self._ramps = RampWatch(judge, models, p)
-        old = getattr(self, "_router", None) if self._sensed_once else None
         router = Router(judge, self._sense_refusals(self._names), priority,
                         self._course.deviation_m, self._trace)  # fmt: skip
         if old is not None:
             router.adopt(old)
         self._router = router
-        self._sensed_once = True
 
     # --- the tick --------------------------------------------------------------------------
     def _plan(self, obs: Observation) -> tuple[float, float] | Refusal:

@@ -29,10 +29,10 @@ import dataclasses
 import math
 
 from terrain_speed.control.controller import Observation
+from terrain_speed.planning.envelope import GRAVITY_MPS2
 from terrain_speed.planning.settings import EstimatorSettings
 from terrain_speed.vehicle.jackal import VehicleParams
 
-GRAVITY_MPS2 = 9.81
 WHEEL_RADIUS_M = VehicleParams().wheel_radius_m
 MIN_NORMAL_SHARE = 0.3  # a filtered normal force under this share of g: airborne, no reading
 MU_FLOOR = 0.001  # the course format's lowest mu: no bound goes below it

@@ -24,7 +24,7 @@ from terrain_speed.reporting.ros_messages import (
     pose,
     quaternion,
 )
-from terrain_speed.sim.scene import WALL_CLEARANCE_ABOVE_M, WALL_THICKNESS_M, wall_boxes
+from terrain_speed.sim.scene import WALL_THICKNESS_M, wall_geometry
 from terrain_speed.world.course import Course, CoursePath
 from terrain_speed.world.ground import GroundPiece, ground_height_m, ground_pieces
 
@@ -119,18 +119,11 @@ def wall_markers(course: Course) -> list[Msg]:
     """Returns the walls as the scene builds them: a box per segment of the corridor's edge."""
     if not course.spec.walls:
         return []
-    height = course.max_elevation_m() + WALL_CLEARANCE_ABOVE_M
     out = []
-    for i, (a, b, ext_a, ext_b) in enumerate(wall_boxes(course)):
-        d = b - a
-        length = float(np.linalg.norm(d))
-        u = d / length
-        right = np.array([u[1], -u[0]])  # into the wall
-        c = 0.5 * (a + b) + 0.5 * WALL_THICKNESS_M * right + 0.5 * (ext_b - ext_a) * u
-        yaw = math.atan2(u[1], u[0])
-        where = pose((c[0], c[1], 0.5 * height),
+    for i, (x, y, yaw, length, height) in enumerate(wall_geometry(course)):
+        where = pose((x, y, 0.5 * height),
                      quaternion(math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)))  # fmt: skip
-        size = (length + ext_a + ext_b, WALL_THICKNESS_M, height)
+        size = (length, WALL_THICKNESS_M, height)
         out.append(marker("walls", i, MARKER_CUBE, WALL_RGBA, scale=size, where=where))
     return out
 

@@ -193,21 +193,31 @@ def wall_boxes(course: Course) -> list[tuple[np.ndarray, np.ndarray, float, floa
     return out
 
 
-def _add_walls(spec: mujoco.MjSpec, course: Course, physics: PhysicsParams) -> None:
-    walls = spec.worldbody.add_body(name="walls")
+def wall_geometry(course: Course) -> list[tuple[float, float, float, float, float]]:
+    """Returns each wall box as (centre x, centre y, yaw, length, height): a box per segment
+    of the corridor's edge, its inner face on the edge, as tall as the course's top plus
+    clearance."""
     height = course.max_elevation_m() + WALL_CLEARANCE_ABOVE_M
-    for i, (a, b, ext_a, ext_b) in enumerate(wall_boxes(course)):
+    out = []
+    for a, b, ext_a, ext_b in wall_boxes(course):
         d = b - a
         length = float(np.linalg.norm(d))
         u = d / length
         right = np.array([u[1], -u[0]])  # into the wall
         c = 0.5 * (a + b) + 0.5 * WALL_THICKNESS_M * right + 0.5 * (ext_b - ext_a) * u
         yaw = math.atan2(u[1], u[0])
+        out.append((float(c[0]), float(c[1]), yaw, length + ext_a + ext_b, height))
+    return out
+
+
+def _add_walls(spec: mujoco.MjSpec, course: Course, physics: PhysicsParams) -> None:
+    walls = spec.worldbody.add_body(name="walls")
+    for i, (x, y, yaw, length, height) in enumerate(wall_geometry(course)):
         geom = walls.add_geom(
             name=f"wall_{i}",
             type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[0.5 * (length + ext_a + ext_b), 0.5 * WALL_THICKNESS_M, 0.5 * height],
-            pos=[c[0], c[1], 0.5 * height],
+            size=[0.5 * length, 0.5 * WALL_THICKNESS_M, 0.5 * height],
+            pos=[x, y, 0.5 * height],
             quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)],
         )
         geom.friction = _friction(WALL_FRICTION)

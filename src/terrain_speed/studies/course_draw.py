@@ -35,7 +35,8 @@ def _draw_turn(rng: np.random.Generator, p: CourseGenParams) -> float:
     return float(mag if rng.random() < 0.5 else -mag)
 
 
-def _turn_angles(pts: np.ndarray) -> np.ndarray:
+def turn_angles(pts: np.ndarray) -> np.ndarray:
+    """Returns the turn at each interior vertex of a polyline (rad, magnitude)."""
     d = np.diff(pts, axis=0)
     h = np.arctan2(d[:, 1], d[:, 0])
     return np.abs((np.diff(h) + math.pi) % (2 * math.pi) - math.pi)
@@ -46,7 +47,7 @@ def check_polyline(pts: np.ndarray, p: CourseGenParams, min_segment_m: float) ->
     seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     if seg.min() < min_segment_m or seg.sum() > p.max_path_length_m:
         raise Reject("segment too short or path too long")
-    if len(pts) > 2 and _turn_angles(pts).max() > p.turn_max_rad:
+    if len(pts) > 2 and turn_angles(pts).max() > p.turn_max_rad:
         raise Reject("turn too sharp")
     if not LineString(pts).is_simple:
         raise Reject("path crosses itself")

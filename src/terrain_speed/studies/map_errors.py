@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from shapely.geometry import Polygon, box
 
+from terrain_speed.studies.course_draw import turn_angles
 from terrain_speed.world.course import build_course
 from terrain_speed.world.course_schema import MU_MAX, UNKNOWN, CourseError, parse_course
 from terrain_speed.world.ground import ground_pieces
@@ -66,11 +67,9 @@ def _corners(data: dict[str, Any]) -> list[tuple[float, float]]:
     out = []
     for path in data["paths"]:
         pts = np.asarray(path["waypoints"], dtype=float)
-        for i in range(1, len(pts) - 1):
-            a, b = pts[i] - pts[i - 1], pts[i + 1] - pts[i]
-            turn = abs(math.atan2(a[0] * b[1] - a[1] * b[0], float(a @ b)))
-            if turn > PATCH_TURN_MIN_RAD:
-                out.append((float(pts[i, 0]), float(pts[i, 1])))
+        if len(pts) > 2:
+            sharp = np.flatnonzero(turn_angles(pts) > PATCH_TURN_MIN_RAD) + 1
+            out += [(float(pts[i, 0]), float(pts[i, 1])) for i in sharp]
     return out
 
 

@@ -23,6 +23,7 @@ from terrain_speed.planning import AdaptivePlanner, PlannerParams, params_with
 from terrain_speed.planning.guards import (
     Runaway,
     Unpin,
+    halt_command_mps,
     observation_fault,
     stale_pose_cap,
     traction_limit_mps,
@@ -352,3 +353,15 @@ def test_unpin_counts_grinding_only_on_split_mu_and_from_the_second_tick(split: 
         bool(unpin.yaw_rate(_standing(k, v=0.08), 0.5, 2.0, 0.5, 2.0)[1]) for k in range(3 * still)
     ]
     assert (capped.index(True) if any(capped) else None) == (still if split else None)
+
+
+def test_a_halt_with_room_lowers_the_command_at_the_halt_share_of_mu_g():
+    p = PlannerParams()
+    tick = p.braking.halt_share * 0.1 * 9.81 * p.control_dt_s
+    # 20 m of room: 1.4 m/s stops in 1.4^2 / (2 0.5 0.1 9.81) = 2.0 m at the gentle rate.
+    assert halt_command_mps(1.4, 1.4, 20.0, 0.1, p) == pytest.approx(1.4 - tick)
+    # 1 m of room asks for 1.4^2 / 2 = 0.98 m/s^2, more than the gentle 0.49.
+    assert halt_command_mps(1.4, 1.4, 1.0, 0.1, p) == pytest.approx(1.4 - 0.98 * p.control_dt_s)
+    assert halt_command_mps(1.4, 1.4, 0.0, 0.1, p) == 0.0  # no room: stop at once
+    assert halt_command_mps(1.4, 1.4, -math.inf, 0.1, p) == 0.0
+    assert halt_command_mps(0.001, 0.3, 20.0, 0.1, p) == 0.0  # never below 0

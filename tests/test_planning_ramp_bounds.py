@@ -178,6 +178,7 @@ def test_ramp_watch_refuses_a_climb_short_of_its_minimum_climb_short_ticks_in_a_
         "(1 m at +0.05 rad, mu=0.1)",
         "not reachable (climb needs 1.80 m/s but at 0.30 m/s 1.0 m before it the vehicle "
         "reaches only 1.21 m/s)",
+        10.0,  # where the climb starts: a halt brakes before it
     )
     two = _short_climb_watch(("ramps.climb_short_ticks=2",))
     assert isinstance(two.bounds(9.0, v=0.3), RampBounds)

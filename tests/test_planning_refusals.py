@@ -125,8 +125,9 @@ def test_an_unvouched_turn_far_ahead_is_refused_only_once_in_sight():
     course = course_of([{"name": "main", "waypoints": [[0, 0], [60, 0], [60, 10]]}], mu=0.005)
     planner = AdaptivePlanner(SparseIceModels())
     path = reset_planner(planner, course)[0]
-    assert planner(observation(0.0, 0.0, 0.0, path))[0] > 0.0  # 60 m ahead: beyond the 20 m range
-    assert planner(observation(50.0, 0.0, 0.0, path, t=1.0, v=0.3))[0] == 0.0
+    first = planner(observation(0.0, 0.0, 0.0, path))[0]
+    assert first > 0.0  # 60 m ahead: beyond the 20 m range
+    assert planner(observation(50.0, 0.0, 0.0, path, t=1.0, v=0.3))[0] < first  # braking
     assert planner.halted is not None and "not vouched for" in planner.halted
 
 

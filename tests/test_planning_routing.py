@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import pytest
 from fakes import (
     SHORTEST_FIRST,
     AnalyticModels,
@@ -184,7 +185,7 @@ def test_a_replan_on_the_first_tick_is_not_undone_by_the_start_ranking():
 
 
 # --- Router.replan alone ------------------------------------------------------------------
-MAIN_RAMP = Refusal("ramp 0", "(3 m at +0.40 rad, mu=0.09)", "not traversable (p=0.00)")
+MAIN_RAMP = Refusal("ramp 0", "(3 m at +0.40 rad, mu=0.09)", "not traversable (p=0.00)", 8.0)
 
 
 def _router(
@@ -236,7 +237,8 @@ def test_replan_halts_when_every_other_path_is_too_far_and_says_how_far():
     assert decision == Halt(
         "ramp 0 of path main (3 m at +0.40 rad, mu=0.09) not traversable (p=0.00) and no "
         "other path (detour: 3.00 m away > delta/2 = 0.50 m; long: 3.00 m away > delta/2 = "
-        "0.50 m)"
+        "0.50 m)",
+        8.0,  # the halt brakes before the ramp
     )
     # The radius is a setting: within 4 delta, the detour 3 m away is taken.
     wide, _ = _router(_blocked_main_course(), overrides=("routing.replan_radius_fraction=4",))
@@ -251,8 +253,30 @@ def test_a_path_blocked_ahead_is_rejected_for_good():
     router, _ = _router(_blocked_main_course(), refused=[[], [], [turn]])
     assert router.blocked_ahead(2, 0.0, 20.0, 0.0) == "turn at s=1.0 m not vouched for"
     assert router.replan(_at(0.0), 0, MAIN_RAMP) == Switch(path=1, start_index=0)
-    long_refused = Refusal("turn at s=20.0 m", "(90 deg)", "not vouched for (no trial)")
+    long_refused = Refusal("turn at s=20.0 m", "(90 deg)", "not vouched for (no trial)", 19.0)
     decision = router.replan(_at(0.0, 0.2, math.pi / 2), 1, long_refused)
     assert decision == Halt(
-        "turn at s=20.0 m of path long (90 deg) not vouched for (no trial) and no other path"
+        "turn at s=20.0 m of path long (90 deg) not vouched for (no trial) and no other path",
+        19.0,
     )
+
+
+def test_a_halt_brakes_before_its_blocker_and_steers_on():
+    # Only main, blocked by its climb 12 m on: at 1.5 m/s 4 m before it the halt lowers the
+    # command by half of mu g a second; the fallback of a fault would step to 0.
+    course = course_of(
+        [{"name": "main", "waypoints": [[0, 0], [25, 0]], "ramps": [RAMP_UP, RAMP_DOWN]}], mu=0.09
+    )
+    planner = AdaptivePlanner(AnalyticModels(), SHORTEST_FIRST)
+    (path,) = reset_planner(planner, course)
+    planner.rolling_start(1.5)
+    v, _ = planner(observation(8.0, 0.0, 0.0, path, v=1.5))
+    assert planner.halted and "not traversable" in planner.halted
+    assert planner.decision_trace()["bound"][-1] == BOUND_HALT
+    p = planner.params
+    assert v == pytest.approx(1.5 - p.braking.halt_share * 0.09 * 9.81 * p.control_dt_s)
+    v2, w = planner(observation(8.03, 0.1, 0.0, path, v=1.49))  # off the line: steers back
+    assert v2 < v and w < 0.0
+    assert planner.decision_trace()["cmd_speed_mps"][-1] == pytest.approx(v2)
+    planner(observation(11.6, 0.0, 0.0, path, v=1.0))  # no room left before the climb
+    assert planner.decision_trace()["cmd_speed_mps"][-1] == 0.0

@@ -5,6 +5,8 @@
 - stale pose: on an old pose (odometry dropout) the speed is capped, down to a stop, except
   near a ramp (no stop on a slope);
 - traction limit: the command rises by at most a share of mu g per second;
+- halt braking: a halt with room before what blocks the path lowers the command at a share
+  of mu g (a step to 0 locks the wheels, and locked wheels keep no side grip in a bend);
 - unpin: standing still under a command (one track braking on grip, the other spinning on
   ice) caps the yaw rate so the inner wheels push the vehicle on;
 - runaway: pushed faster than commanded on split mu (the grippy track drives, the other
@@ -70,6 +72,19 @@ def traction_limit_mps(
     adds in one tick, times `share` (the misaligned share while eq. 4 withholds a speed-up)."""
     accel = 0.0 if share == 0.0 else share * params.traction.accel_share * mu_tyres * GRAVITY_MPS2
     return max(previous_mps, speed_mps) + accel * params.control_dt_s
+
+
+def halt_command_mps(
+    previous_mps: float, speed_mps: float, room_m: float, mu_tyres: float, params: PlannerParams
+) -> float:
+    """Returns the command of a halt `room_m` before what blocks the path: the last command
+    lowered by `braking.halt_share` of mu g per second, or by the deceleration that stops the
+    vehicle's speed in the room if that is more; 0 with no room left."""
+    if not room_m > 0.0:
+        return 0.0
+    gentle = params.braking.halt_share * mu_tyres * GRAVITY_MPS2
+    decel = max(gentle, speed_mps * speed_mps / (2.0 * room_m))
+    return max(0.0, previous_mps - decel * params.control_dt_s)
 
 
 class Unpin:

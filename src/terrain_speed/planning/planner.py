@@ -27,6 +27,7 @@ from terrain_speed.planning.corner_friction import corner_mus, turn_mus
 from terrain_speed.planning.guards import (
     Runaway,
     Unpin,
+    halt_command_mps,
     observation_fault,
     pose_usable,
     stale_pose_decision,
@@ -74,6 +75,7 @@ class AdaptivePlanner:
         self.params = params or PlannerParams()
         self.active_path = 0
         self.halted: str | None = None
+        self._halt_at_m = -math.inf  # where the halt's blocker starts on the active path
         self._course: CourseMap | None = None
         self._trace = DecisionTrace()
 
@@ -89,7 +91,7 @@ class AdaptivePlanner:
             reseed()
         priority = course.by_priority()
         self.active_path = priority[0]
-        self.halted = None
+        self.halted, self._halt_at_m = None, -math.inf
         names = [path.name for path in course.paths]
         clearance = p.sensing.wall_clearance_m if course.walls else 0.0
         # The flat model is asked for the room the vehicle's centre has.
@@ -148,7 +150,7 @@ class AdaptivePlanner:
             if isinstance(decision, BrakeToSwitch):
                 return self._stop(obs, BOUND_SWITCH, decision.why)
             if not isinstance(decision, Switch):
-                return self._halt(obs, decision.reason)
+                return self._halt(obs, decision.reason, decision.at_m)
             self._follow(decision)
         raise AssertionError("a switch went to a rejected path")  # replan rejects each one
 
@@ -219,7 +221,7 @@ class AdaptivePlanner:
         stretch = first_refused(self._router.refused[k], float(terrain.path.s_m[i]), sensing)
         if stretch is not None:
             why = f"not vouched for ({stretch.note})"
-            return Refusal(stretch.label, stretch.detail, why)
+            return Refusal(stretch.label, stretch.detail, why, stretch.s_start_m)
         flat = self._rule.flat_speed(terrain, i, obs, reach)
         if isinstance(flat, str):
             return self._fallback(obs, flat)
@@ -309,12 +311,12 @@ class AdaptivePlanner:
         return w if math.isfinite(w) else 0.0
 
     # --- stopping --------------------------------------------------------------------------
-    def _halt(self, obs: Observation, reason: str) -> tuple[float, float]:
-        """Stops for good, with why."""
+    def _halt(self, obs: Observation, reason: str, at_m: float = -math.inf) -> tuple[float, float]:
+        """Stops for good, with why, before what blocks the path (at `at_m` along it)."""
         if self.halted is None:
-            self.halted = reason
+            self.halted, self._halt_at_m = reason, at_m
             self._trace.event(f"t={obs.time_s:.2f} s: halted: {reason}")
-        return self._stop(obs, BOUND_HALT, reason)
+        return self._stop(obs, BOUND_HALT, reason, self._halt_at_m)
 
     def _fallback(self, obs: Observation, fault: str) -> tuple[float, float]:
         """Stops for this tick; halts for good if the fault lasts `fallback.halt_s`."""
@@ -327,11 +329,22 @@ class AdaptivePlanner:
             self._trace.event(f"t={obs.time_s}: halted: {self.halted}")
         return self._stop(obs, BOUND_FALLBACK, fault)
 
-    def _stop(self, obs: Observation, bound: str, why: str) -> tuple[float, float]:
-        """Commands 0 m/s (steering on if the pose can be trusted) and records why."""
-        self._previous_mps = self._target_mps = 0.0
-        path = self._terrains[self.active_path].path
-        w = self._steer(path, obs.path_index, obs) if pose_usable(obs, len(path)) else 0.0
+    def _stop(
+        self, obs: Observation, bound: str, why: str, at_m: float = -math.inf
+    ) -> tuple[float, float]:
+        """Commands a stop (at once, or braking before `at_m` along the path; steering on if
+        the pose can be trusted) and records why."""
+        terrain = self._terrains[self.active_path]
+        usable = pose_usable(obs, len(terrain.path))
+        v = 0.0
+        if usable and math.isfinite(at_m):
+            i = obs.path_index
+            room_m = at_m - float(terrain.path.s_m[i]) - self.params.braking.margin_m
+            v = halt_command_mps(
+                self._previous_mps, obs.speed_mps, room_m, terrain.mu_under(i), self.params
+            )
+        self._previous_mps, self._target_mps = v, 0.0
+        w = self._steer(terrain.path, obs.path_index, obs) if usable else 0.0
         self._trace.record(
             TickDecision.stop(
                 obs.time_s,
@@ -341,6 +354,7 @@ class AdaptivePlanner:
                 bound,
                 why,
                 self._ground.fields(),
+                v,
             )  # fmt: skip
         )
-        return 0.0, w
+        return v, w

@@ -31,6 +31,7 @@ class Refusal(NamedTuple):
     label: str  # "ramp 0", "turn at s=12.3 m"
     detail: str  # what it is
     verdict: str  # why it is refused ("not traversable (...)")
+    at_m: float = -math.inf  # where it starts along the path (-inf: under the vehicle)
 
 
 class RampBounds(NamedTuple):
@@ -110,13 +111,14 @@ class RampWatch:
             judgement = self.judge.judge(k, ramp, s, obs.speed_mps)
             label = f"ramp {ramp.index}"
             if not judgement.traversable:
-                return Refusal(label, ramp.describe(), f"not traversable ({judgement.reason})")
+                verdict = f"not traversable ({judgement.reason})"
+                return Refusal(label, ramp.describe(), verdict, ramp.s_start_m)
             lo, hi = judgement.band_mps()
             if not math.isfinite(lo) or math.isnan(hi):
                 return f"ramp {ramp.index} bound not finite"
             short = self._short_of_climb(terrain, k, i, ramp, lo, obs.speed_mps)
             if short:
-                return Refusal(label, ramp.describe(), f"not reachable ({short})")
+                return Refusal(label, ramp.describe(), f"not reachable ({short})", ramp.s_start_m)
             ahead = max(0.0, ramp.s_start_m - s)
             where = (
                 f"ramp {ramp.index} ({ramp.length_m:g} m at {ramp.angle_rad:+.2f} rad) "

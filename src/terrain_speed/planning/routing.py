@@ -44,6 +44,7 @@ class Halt(NamedTuple):
     """No path is left."""
 
     reason: str
+    at_m: float = -math.inf  # where the blocker starts on the active path
 
 
 Decision = Switch | BrakeToSwitch | Halt
@@ -169,7 +170,7 @@ class Router:
             f"{refusal.label} of path {self.names[active]} {refusal.detail} {refusal.verdict}"
             " and no other path" + (f" ({'; '.join(tried)})" if tried else "")
         )
-        return Halt(reason)
+        return Halt(reason, refusal.at_m)
 
     def predicted_time_s(self, k: int, speeds: TurnSpeeds) -> float:
         """Returns the time path k would take under the planner's own bounds, or inf if the

@@ -64,6 +64,9 @@ class BrakingSettings(_Group):
     margin_m: float = setting(0.5, lo=0.0)
     """Added to the pursuit horizon before every turn and ramp, for the speed's lag behind a
     falling command (without it a 135 deg hairpin on mu 0.009 hit the wall)."""
+    halt_share: float = setting(0.5, lo=0.0, hi=1.0, lo_open=True)
+    """A halt with room before its blocker lowers the command by this share of mu g per
+    second (more if the room asks): a step to 0 locks the wheels, with no side grip left."""
 
 
 @dataclasses.dataclass(frozen=True)

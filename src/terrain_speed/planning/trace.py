@@ -60,12 +60,14 @@ class TickDecision:
         bound: str,
         why: str,
         belief: tuple[float, float, str] = (math.nan, math.nan, ""),
+        command_mps: float = 0.0,
     ) -> TickDecision:
-        """Returns the decision to command 0 m/s (no flat prediction was made)."""
+        """Returns the decision to stop, commanding `command_mps` on the way down (no flat
+        prediction was made)."""
         nan = math.nan
         return cls(
             time_s, path, nan, speed_mps, nan, nan, nan, nan, nan, nan, True, aligned_ticks,
-            bound, 0.0, why, 0.0, *belief,
+            bound, 0.0, why, command_mps, *belief,
         )  # fmt: skip
 
     @staticmethod

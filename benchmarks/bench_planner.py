@@ -41,12 +41,13 @@ from terrain_speed.world.course import Course, load_course
 
 
 class Timed:
-    """Wraps a controller and adds up the wall time of its calls."""
+    """Wraps a controller, adds up the wall time of its calls and keeps what it observed."""
 
     def __init__(self, inner: AdaptivePlanner):
         self.inner = inner
         self.spent_s = 0.0
         self.calls = 0
+        self.seen: list[Observation] = []
 
     @property
     def active_path(self) -> int:
@@ -72,6 +73,7 @@ class Timed:
         out = self.inner(obs)
         self.spent_s += time.perf_counter() - t0
         self.calls += 1
+        self.seen.append(obs)
         return out
 
 
@@ -203,12 +205,13 @@ def bench(models: LearnedSpeedModels, course: Course, repeats: int, params: Plan
     """Prints the closed-loop share and the single-tick times of one planner setting."""
     sim = Simulation(course)
 
-    shares, runs = [], []
+    shares, runs, seen = [], [], []
     for _ in range(repeats):
         timed = Timed(AdaptivePlanner(models, params))
         r = sim.run(timed)
         shares.append(timed.spent_s / r.wall_time_s)
         runs.append(r)
+        seen = timed.seen
     r = runs[-1]
     tr = r.traces
     print(
@@ -220,24 +223,13 @@ def bench(models: LearnedSpeedModels, course: Course, repeats: int, params: Plan
         f"(min {min(shares):.1%}, max {max(shares):.1%}, {repeats} runs)"
     )
 
-    # Single ticks on the recorded observations, replayed through a fresh planner.
+    # Single ticks on the observations of the last run (pose, encoders, IMU), replayed
+    # through a fresh planner on the path the run ended on.
     planner = AdaptivePlanner(models, params)
     planner.reset(course.robot_map(), sim.paths)
-    obs = [
-        Observation(
-            float(tr["time_s"][k]),
-            float(tr["x_m"][k]),
-            float(tr["y_m"][k]),
-            float(tr["z_m"][k]),
-            float(tr["yaw_rad"][k]),
-            float(tr["speed_mps"][k]),
-            sim.paths[int(tr["path"][k])].nearest_index(float(tr["x_m"][k]), float(tr["y_m"][k])),
-            float(tr["deviation_m"][k]),
-        )
-        for k in range(len(tr["time_s"]))
-        if int(tr["path"][k]) == int(tr["path"][-1])
-    ]
-    planner.active_path = int(tr["path"][-1])
+    last = int(tr["path"][-1])
+    obs = [o for o, k in zip(seen, tr["path"], strict=False) if int(k) == last]
+    planner.active_path = last
     times = np.empty(len(obs))
     for k, o in enumerate(obs):
         t0 = time.perf_counter_ns()

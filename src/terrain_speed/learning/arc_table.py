@@ -34,17 +34,39 @@ class ArcTableError(ProblemError):
     """An arc-speed file that is missing a field, corrupt or mismatched."""
 
 
-def _cell(
-    axis: np.ndarray, q: np.ndarray, below_stands: bool
-) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray]:
-    """Returns the grid indices bracketing each query (both the point's own on a grid value;
-    the ends past the grid) and whether it lies below the grid where nothing stands there."""
-    k = np.searchsorted(axis, q)  # axis[k-1] < q <= axis[k]
-    hi = np.minimum(k, len(axis) - 1)
-    on_grid = np.abs(axis[hi] - q) <= 1e-12 + 1e-9 * np.abs(q)
-    lo = np.where(on_grid, hi, np.maximum(k - 1, 0))
-    below = q < axis[0] * (1.0 - 1e-9)
-    return (lo, hi), (np.zeros(q.shape, dtype=bool) if below_stands else below)
+def _dual_edges(axis: np.ndarray) -> np.ndarray:
+    """Returns the edges of the axis's dual grid: each value's own cell (within a rounding
+    tolerance) and the gaps between them, in order; `np.searchsorted` against them gives
+    1 + 2k on value k, 2k between values k - 1 and k, 0 below the grid, 2n above it."""
+    tol = 1e-12 + 1e-9 * np.abs(axis)
+    return np.column_stack((axis - tol, axis + tol)).ravel()
+
+
+def _dual_least(table: np.ndarray) -> np.ndarray:
+    """Returns the least label over each dual-grid cell of a 3-D table (a value's own, or the
+    two values around a gap, per axis), with one more cell per axis holding nan: a query is
+    then one lookup."""
+    brackets = []
+    for n in table.shape:
+        d = np.arange(2 * n - 1)
+        brackets.append((d // 2, (d + 1) // 2))
+    least = np.full(tuple(2 * n for n in table.shape), np.nan)
+    inner = least[:-1, :-1, :-1]
+    inner[...] = np.inf
+    for a in brackets[0]:
+        for b in brackets[1]:
+            for c in brackets[2]:
+                np.minimum(inner, table[np.ix_(a, b, c)], out=inner)
+    return np.ascontiguousarray(least)
+
+
+def _dual_cells(n: int, below_stands: bool, above_stands: bool) -> np.ndarray:
+    """Returns the dual cell of each `searchsorted` answer on an n-value axis: the gentlest
+    or last value's own past an end where it stands, the nan cell (2n - 1) where not."""
+    cells = np.arange(-1, 2 * n)  # 2k + 1 -> 2k, 2k -> 2k - 1
+    cells[0] = 0 if below_stands else 2 * n - 1
+    cells[-1] = 2 * n - 2 if above_stands else 2 * n - 1
+    return cells
 
 
 def _digest(body: dict[str, Any]) -> str:
@@ -77,38 +99,47 @@ class ArcTable:
         """Returns the least label over the grid cell around each query (nan outside)."""
         asked = (np.asarray(q, dtype=float) for q in (turn_rad, mu, radius_m))
         t, m, r = np.broadcast_arrays(*asked)
-        table = self._at_delta(float(delta_m))
-        if table is None:
+        dual = self._at_delta(float(delta_m))
+        if dual is None:
             return np.full(t.shape, np.nan)
-        (t_lo, t_hi), t_out = _cell(self.axes[0], t, below_stands=True)
-        (m_lo, m_hi), m_out = _cell(self.axes[1], m, below_stands=False)
-        (r_lo, r_hi), r_out = _cell(self.axes[2], r, below_stands=False)
-        t_out |= t > self.axes[0][-1] * (1.0 + 1e-9)  # sharper than any trial
-        n_mu, n_r = table.shape[1], table.shape[2]
-        flat = table.ravel()
-        least = np.full(t.shape, np.inf)
-        for ti in (t_lo, t_hi):
-            for mi in (m_lo, m_hi):
-                row = (ti * n_mu + mi) * n_r
-                np.minimum(least, flat.take(row + r_lo), out=least)
-                np.minimum(least, flat.take(row + r_hi), out=least)
-        bad = t_out | m_out | r_out | ~(np.isfinite(t) & np.isfinite(m) & np.isfinite(r))
-        return np.where(bad, np.nan, least)
+        lookups = self.__dict__.get("_lookups")
+        if lookups is None:
+            lookups = self.__dict__["_lookups"] = self._dual_lookups(dual.shape)
+        cell = None
+        for (edges, cells), q in zip(lookups, (t, m, r), strict=True):
+            at = cells.take(np.searchsorted(edges, q))
+            cell = at if cell is None else cell + at
+        least = dual.ravel().take(cell)
+        finite = np.isfinite(t + m + r)
+        return least if finite.all() else np.where(finite, least, np.nan)
+
+    def _dual_lookups(self, shape: tuple[int, ...]) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Returns per axis (turn, mu, radius) the dual edges and the flat offset of each
+        `searchsorted` answer's cell: below the gentlest turn its row stands, below the
+        lowest mu or radius nothing does (nan), above them the last stands, and a turn
+        sharper than any trial has none."""
+        strides = (shape[1] * shape[2], shape[2], 1)
+        stands = ((True, False), (False, True), (False, True))
+        out = []
+        for axis, stride, (below, above) in zip(self.axes[:3], strides, stands, strict=True):
+            cells = _dual_cells(len(axis), below, above)
+            out.append((_dual_edges(axis), cells * stride))
+        return out
 
     def _at_delta(self, delta_m: float) -> np.ndarray | None:
-        """Returns the table's least over the delta cell around `delta_m` (a 3-D table, cached
-        per delta: a planner asks one), or None outside the grid."""
+        """Returns the least label over each dual-grid cell of (turn, mu, radius) at the delta
+        cell around `delta_m` (cached per delta: a planner asks one), or None outside the
+        grid."""
         cache: dict[float, np.ndarray | None] = self.__dict__.setdefault("_delta_cache", {})
         if delta_m not in cache:
-            (lo, hi), out = _cell(self.axes[3], np.array([delta_m]), below_stands=False)
-            ok = np.isfinite(delta_m) and not bool(out[0])
-            cache[delta_m] = (
-                np.ascontiguousarray(
-                    np.minimum(self.speed_mps[..., int(lo[0])], self.speed_mps[..., int(hi[0])])
-                )
-                if ok
-                else None
-            )
+            axis = self.axes[3]
+            i = int(np.searchsorted(_dual_edges(axis), delta_m))
+            d = int(_dual_cells(len(axis), False, True)[i])
+            ok = np.isfinite(delta_m) and d < 2 * len(axis) - 1
+            lo, hi = d // 2, (d + 1) // 2
+            if ok:
+                at_delta = np.minimum(self.speed_mps[..., lo], self.speed_mps[..., hi])
+            cache[delta_m] = _dual_least(at_delta) if ok else None
         return cache[delta_m]
 
     def save(self, models_dir: Path) -> Path:

@@ -17,12 +17,11 @@ from typing import NamedTuple
 import numpy as np
 
 from terrain_speed.planning.settings import PlannerParams
-from terrain_speed.planning.terrain import PathTerrain
+from terrain_speed.planning.terrain import Bends, PathTerrain
 from terrain_speed.planning.turn_speed import TurnSpeeds
 from terrain_speed.world.geometry import wrap_angle
 
 GRAVITY_MPS2 = 9.81
-ARC_RADIUS_MIN_M = 0.5  # the arc trials' tightest bend: a tighter one is a sharp corner
 
 
 def braking_envelope(
@@ -96,22 +95,22 @@ def _arc_speeds(
     v_turn: np.ndarray,
     theta: np.ndarray,
     mu_pts: float | np.ndarray,
-    radius: np.ndarray,
-    side: np.ndarray,
+    bends: Bends,
+    i: int,
     speeds: TurnSpeeds,
 ) -> np.ndarray:
-    """Returns the turn speeds with the arc trials' speed where the path from the vehicle
-    to a point bends one way, never tighter than `ARC_RADIUS_MIN_M`, and the trials vouch
-    for a speed there (elsewhere, and where no tested speed kept the arc and every slower
-    one within delta, the sharp corner's speed stands)."""
-    r_min = np.minimum.accumulate(radius)
-    left = np.maximum.accumulate(side > 0)
-    right = np.maximum.accumulate(side < 0)
-    arc = np.flatnonzero((r_min >= ARC_RADIUS_MIN_M) & ~(left & right) & (theta > 0.0))
+    """Returns the turn speeds of the points from i on with the arc trials' speed where the
+    path from i to a point bends one way, never tighter than `ARC_RADIUS_MIN_M` (the arc
+    from i, `Bends.arc_end`), and the trials vouch for a speed there (elsewhere, and where
+    no tested speed kept the arc and every slower one within delta, the sharp corner's
+    speed stands)."""
+    n = min(len(theta), int(bends.arc_end[i]) - i)
+    arc = np.flatnonzero(theta[:n] > 0.0)
     if arc.size == 0:
         return v_turn
-    mu_arc = np.broadcast_to(np.asarray(mu_pts, dtype=float), theta.shape)[arc]
-    v_arc = speeds.arc_speeds(theta[arc], mu_arc, r_min[arc])
+    r_min = np.minimum.accumulate(bends.radius_m[i : i + n])[arc]
+    mu_arc = mu_pts if isinstance(mu_pts, float) else mu_pts[arc]
+    v_arc = speeds.arc_speeds(theta[arc], mu_arc, r_min)
     vouched = np.isfinite(v_arc) & (v_arc > 0.0)
     out = v_turn.copy()
     out[arc[vouched]] = v_arc[vouched]
@@ -155,8 +154,7 @@ def turn_envelope(
         terrain.bends is not None
         and abs(wrap_angle(path.heading_rad[i] - yaw_rad)) <= params.alignment.eps_rad
     ):
-        radius, side = terrain.bends
-        v_turn = _arc_speeds(v_turn, theta, mu_pts, radius[i:j], side[i:j], speeds)
+        v_turn = _arc_speeds(v_turn, theta, mu_pts, terrain.bends, i, speeds)
     s_m = float(path.s_m[i])
     allowed, kb = braking_envelope(v_turn, path.s_m[i:j] - s_m, decel_pts, params.envelope_reach_m)
     return EnvelopeAt(allowed, kb, theta, mu_pts)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 
@@ -55,7 +56,7 @@ class PathTerrain:
     turn_mu: np.ndarray  # the friction each point's turn is judged on
     decel_run_end: np.ndarray  # where each run of equal decelerations ends
     turn_mu_run_end: np.ndarray  # ... and of equal turn mus
-    bends: tuple[np.ndarray, np.ndarray] | None  # (radius, side) per point, if arcs are used
+    bends: Bends | None  # per point, if arcs are used
     surface: np.ndarray  # the map surface under each centre-line point (0: the floor)
 
     def mu_under(self, i: int) -> float:
@@ -96,16 +97,46 @@ def run_ends(values: np.ndarray) -> np.ndarray:
     return ends[np.searchsorted(ends, np.arange(n))]
 
 
-def bends(path: ResampledPath, window: int = 2) -> tuple[np.ndarray, np.ndarray]:
-    """Returns, per point of a path, the radius of its bend over the next `window` points
-    (inf where it runs straight) and the bend's side (+1 left, -1 right, 0 straight)."""
+ARC_RADIUS_MIN_M = 0.5  # the arc trials' tightest bend: a tighter one is a sharp corner
+
+
+class Bends(NamedTuple):
+    """Per point of a path: the radius of its bend over the next points (inf where it runs
+    straight), the bend's side (+1 left, -1 right, 0 straight), and where the arc from it
+    ends (the first point on from which the path bends tighter than `min_radius_m` or
+    to the other side)."""
+
+    radius_m: np.ndarray
+    side: np.ndarray
+    arc_end: np.ndarray
+
+
+def bends(path: ResampledPath, min_radius_m: float, window: int = 2) -> Bends:
+    """Returns the bends of a path over `window` points, and the arcs no tighter than
+    `min_radius_m`."""
     h = np.unwrap(path.heading_rad)
-    ahead = np.minimum(np.arange(len(h)) + window, len(h) - 1)
+    n = len(h)
+    ahead = np.minimum(np.arange(n) + window, n - 1)
     turn = h[ahead] - h
     run = path.s_m[ahead] - path.s_m
     straight = np.abs(turn) < 1e-3  # under a milliradian per window: straight (rounding)
     radius = np.where(straight, np.inf, run / np.where(straight, 1.0, np.abs(turn)))
-    return radius, np.where(straight, 0.0, np.sign(turn))
+    side = np.where(straight, 0.0, np.sign(turn))
+    return Bends(radius, side, _arc_ends(radius, side, min_radius_m))
+
+
+def _arc_ends(radius: np.ndarray, side: np.ndarray, min_radius_m: float) -> np.ndarray:
+    """Returns, per point i, the first point j >= i at which the arc from i ends: j's bend
+    is tighter than `min_radius_m`, or the path from i to j has bent both ways (n if none)."""
+    n = len(radius)
+    idx = np.arange(n)
+
+    def next_at(mask: np.ndarray) -> np.ndarray:  # the first j >= i where mask holds
+        at = np.where(mask, idx, n)
+        return np.minimum.accumulate(at[::-1])[::-1]
+
+    left, right = next_at(side > 0), next_at(side < 0)
+    return np.minimum(next_at(radius < min_radius_m), np.maximum(left, right))
 
 
 def sense_ramps(course: CourseMap, k: int, path: ResampledPath, mu: np.ndarray) -> list[RampAhead]:
@@ -171,7 +202,7 @@ def sense_paths(
                 turn_mu=turn[k],
                 decel_run_end=run_ends(decels[k]),
                 turn_mu_run_end=run_ends(turn[k]),
-                bends=bends(path) if params.envelope.arc_speed else None,
+                bends=bends(path, ARC_RADIUS_MIN_M) if params.envelope.arc_speed else None,
                 surface=course.surface_at(path.points_m[:, 0], path.points_m[:, 1]),
             )
         )

@@ -40,6 +40,7 @@ from terrain_speed.studies.campaign_store import append_record, read_store, seal
 from terrain_speed.studies.campaign_summary import summarise
 from terrain_speed.studies.course_gen import verify_manifest
 from terrain_speed.studies.faults import apply_faults, parse_faults
+from terrain_speed.studies.mu_estimate import mu_estimate_metrics
 from terrain_speed.studies.run_summary import TOP_SPEED_MPS
 from terrain_speed.studies.time_lost import time_lost_s
 from terrain_speed.world.course import Course, load_course
@@ -228,6 +229,7 @@ def run_planner_on(
             time_lost_s=time_lost_s(
                 result.traces, result.time_s, TOP_SPEED_MPS, result.info.get("decisions")
             ),
+            **mu_estimate_metrics(course, result.traces, result.info.get("decisions")),
         )
         ran = (course, result)
     except Exception as err:  # a run that raises is a recorded failure, not a lost campaign

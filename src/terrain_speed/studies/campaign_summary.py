@@ -35,6 +35,19 @@ def _count(runs: list[dict[str, Any]], key: str) -> int:
     return sum(1 for r in runs if r.get("metrics", {}).get(key))
 
 
+def _overestimate_stats(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """Returns {n, median, p95} of the runs' metres driven on an over-estimated mu (None
+    where no run recorded a belief)."""
+    metres = [r["mu_overestimate_m"] for r in runs if r.get("mu_overestimate_m") is not None]
+    if not metres:
+        return {"n": 0, "median": None, "p95": None}
+    return {
+        "n": len(metres),
+        "median": round(statistics.median(metres), 3),
+        "p95": round(float(np.percentile(metres, 95)), 3),
+    }
+
+
 def _unsafe(r: dict[str, Any]) -> bool:
     m = r.get("metrics", {})
     return bool(
@@ -66,7 +79,15 @@ def summarise(
             ratios["top" if top else "slower"].append(ratio)
         if not m.get("success"):
             why = r["error"] or m.get("abort_reason", "")
-            failed.append({"course": r["course"], "why": why, "ramp": r.get("untraversable_entry")})
+            failed.append(
+                {
+                    "course": r["course"],
+                    "why": why,
+                    "ramp": r.get("untraversable_entry"),
+                    "unsafe": _unsafe(r),
+                    "mu_overestimate_entry": r.get("mu_overestimate_entry"),
+                }
+            )
     return {
         "planner": label,
         "courses": len(runs),
@@ -87,6 +108,7 @@ def summarise(
         "time_ratio_top_speed_courses": _ratio_stats(ratios["top"]),
         "time_ratio_slower_courses": _ratio_stats(ratios["slower"]),
         "time_lost_s": add_up([r.get("time_lost_s", {}) for r in runs]),
+        "mu_overestimate_m": _overestimate_stats(runs),
         "failed": failed,
     }
 
@@ -114,15 +136,23 @@ def markdown_row(course_set: str, s: dict[str, Any]) -> str:
         f"{fmt(top.get('median'))} ({top.get('n', 0)})",
         fmt(top.get("p90")),
         f"{fmt(slow.get('median'))} ({slow.get('n', 0)})",
+        _overestimate_cell(s.get("mu_overestimate_m", {})),
     ]
     return "| " + " | ".join(cells) + " |"
+
+
+def _overestimate_cell(stats: dict[str, Any]) -> str:
+    """Returns "median / p95" of the metres driven on an over-estimated mu ("-": no belief)."""
+    if not stats.get("n"):
+        return "-"
+    return f"{stats['median']:.1f} / {stats['p95']:.1f}"
 
 
 TABLE_HEADER = (
     "| courses | planner | n | finished | finished / constant-finishable "
     "| flip/wall/δ/untrav. | ratio, top-speed courses: median (n) | p90 "
-    "| ratio, slower courses: median (n) |\n"
-    "|---|---|---|---|---|---|---|---|---|"
+    "| ratio, slower courses: median (n) | m on over-estimated μ: median / p95 |\n"
+    "|---|---|---|---|---|---|---|---|---|---|"
 )
 
 

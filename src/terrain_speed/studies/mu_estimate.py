@@ -4,7 +4,11 @@ Per tick, the decision trace's `mu_surface` (the friction the surface under the 
 planned with) is compared with the ground's friction at the recorded pose, which only the
 study sees. `mu_estimate_error` is the absolute error's median and worst over the ticks the
 planner recorded a belief; `mu_overestimate_m` the metres driven while the planning mu was
-above the ground's (the stretches the planner believed it had more grip than it had).
+above the ground's (the stretches the planner believed it had more grip than it had);
+`mu_overestimate_entry` where that first happened, and what the ground's mu can do from the
+speed the vehicle came in with: stop in v^2 / (2 mu g), turn no tighter than v^2 / (mu g).
+Those two against the room left (delta, the turn ahead) say in physical terms why a run that
+met a surface more slippery than planned could, or could not, keep within delta.
 """
 
 from __future__ import annotations
@@ -18,14 +22,16 @@ from terrain_speed.studies.time_lost import distances_m
 from terrain_speed.world.course import Course
 
 OVERESTIMATE_TOLERANCE = 1e-6  # equal up to rounding is no over-estimate
+GRAVITY_MPS2 = 9.81
 
 
 def mu_estimate_metrics(
     course: Course, traces: Mapping[str, np.ndarray], decisions: Mapping[str, Any] | None
 ) -> dict[str, Any]:
-    """Returns {"mu_estimate_error": {"median", "worst"}, "mu_overestimate_m"} (None where
-    the run recorded no belief: a baseline, or the estimator off)."""
-    empty = {"mu_estimate_error": None, "mu_overestimate_m": None}
+    """Returns {"mu_estimate_error": {"median", "worst"}, "mu_overestimate_m",
+    "mu_overestimate_entry"} (None where the run recorded no belief: a baseline, or the
+    estimator off; the entry None where the planning mu never rose above the ground's)."""
+    empty = {"mu_estimate_error": None, "mu_overestimate_m": None, "mu_overestimate_entry": None}
     if decisions is None or "mu_surface" not in decisions:
         return empty
     n = min(len(traces.get("time_s", ())), len(decisions["mu_surface"]))
@@ -38,10 +44,24 @@ def mu_estimate_metrics(
     ground = np.asarray(course.friction_at(x, y), dtype=float)
     error = np.abs(planned - ground)[known]
     over = known & (planned > ground + OVERESTIMATE_TOLERANCE)
+    driven = distances_m(traces)[:n]
+    entry = None
+    if over.any():
+        k = int(np.argmax(over))
+        v, mu = abs(float(traces["speed_mps"][k])), float(ground[k])
+        entry = {
+            "at_m": round(float(np.sum(driven[:k])), 2),
+            "speed_mps": round(v, 3),
+            "mu_ground": round(mu, 4),
+            "mu_planned": round(float(planned[k]), 4),
+            "stop_m": round(v * v / (2.0 * mu * GRAVITY_MPS2), 2),
+            "turn_radius_m": round(v * v / (mu * GRAVITY_MPS2), 2),
+        }
     return {
         "mu_estimate_error": {
             "median": round(float(np.median(error)), 4),
             "worst": round(float(np.max(error)), 4),
         },
-        "mu_overestimate_m": round(float(np.sum(distances_m(traces)[:n][over])), 3),
+        "mu_overestimate_m": round(float(np.sum(driven[over])), 3),
+        "mu_overestimate_entry": entry,
     }

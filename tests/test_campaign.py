@@ -302,3 +302,13 @@ def test_best_constants_rerun_only_when_the_simulation_code_changes(tmp_path, mo
     monkeypatch.setattr(campaign, "code_sha256", code("planner 2", "physics 2"))
     out = run_campaign(tmp_path, CONSTANT, with_best)
     assert out.ran == 0 and len(_lines(best)) == 2  # the simulation changed: searched again
+    # Told to compare with the recorded ones, a campaign searches no more after a change of
+    # the simulation code, says so, and still searches a course file that changed.
+    monkeypatch.setattr(campaign, "code_sha256", code("planner 2", "physics 3"))
+    reuse = CampaignSettings(workers=1, recorded_best=True)
+    out = run_campaign(tmp_path, CONSTANT, reuse)
+    assert len(_lines(best)) == 2 and out.summary["courses_with_safe_constant"] == 1
+    assert any("compared with as recorded" in w for w in out.warnings)
+    _write(tmp_path, "a.yaml", {**FLAT, "friction": 0.9})
+    run_campaign(tmp_path, CONSTANT, reuse)
+    assert len(_lines(best)) == 3

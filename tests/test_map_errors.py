@@ -88,7 +88,7 @@ def test_mu_estimate_metrics_measure_the_error_and_the_overestimated_distance():
     assert got["mu_estimate_error"]["median"] == pytest.approx(ground / 2, abs=1e-4)
     assert got["mu_overestimate_m"] == pytest.approx(0.2, abs=1e-3)  # two 0.1 m ticks
     assert mu_estimate_metrics(course, traces, None)["mu_overestimate_m"] is None
-    # The first over-estimated tick: 0.2 m in, at 5 m/s on the ground's mu.
+    # The vehicle came onto the over-estimated ground 0.2 m in, at 5 m/s.
     entry = got["mu_overestimate_entry"]
     assert entry["at_m"] == pytest.approx(0.2, abs=1e-2) and entry["speed_mps"] == 5.0
     assert entry["mu_ground"] == pytest.approx(ground, abs=1e-4)

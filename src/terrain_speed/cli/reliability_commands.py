@@ -151,6 +151,12 @@ def campaign(
     no_best_constant: bool = typer.Option(
         False, "--no-best-constant", help="Skip the best-safe-constant search (no time ratio)."
     ),
+    best_constant_recorded: bool = typer.Option(
+        False,
+        "--best-constant-recorded",
+        help="Compare with the best constants recorded for these files, whatever code "
+        "recorded them (search only where none is).",
+    ),
     json_out: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
     log_dir: Path | None = typer.Option(
         None, "--log-dir", help="Write each run as an MCAP log, COURSE.mcap (docs/logs.md)."
@@ -170,6 +176,7 @@ def campaign(
             workers=workers,
             executor=executor,
             best_constant=not no_best_constant,
+            recorded_best=best_constant_recorded,
             run_log=_run_logs(log_dir, planner),
         )
         if planner == "adaptive":

@@ -306,6 +306,10 @@ class CampaignSettings:
     workers: int = 1
     executor: str = "local"  # one of EXECUTORS
     best_constant: bool = True
+    # Compare with the best constants already recorded for these course files, whatever
+    # code recorded them, instead of searching again (the search reruns up to 40 constant
+    # runs per course; it depends on the physics only).
+    recorded_best: bool = False
     run_log: RunLog | None = None
 
 
@@ -366,6 +370,11 @@ def _check_settings(choice: PlannerChoice, settings: CampaignSettings) -> None:
         raise CampaignError(problems)
 
 
+def _same_file(records: dict[str, dict[str, Any]], name: str, digest: str) -> bool:
+    """Returns whether `records` holds one for the course file `name` as it is now."""
+    return records.get(name, {}).get("course_sha256") == digest
+
+
 def _tasks(
     files: list[Path],
     choice: PlannerChoice,
@@ -394,13 +403,22 @@ def _tasks(
     log = settings.run_log
     for f in files:
         need_run = not fresh(done, f.name, "runs") or (log is not None and log.missing(f))
-        need_best = settings.best_constant and not fresh(best, f.name, "best constants")
+        need_best = (
+            settings.best_constant
+            and not fresh(best, f.name, "best constants")
+            and not (settings.recorded_best and _same_file(best, f.name, digests[f.name]))
+        )
         if need_run or need_best:
             tasks.append((str(f), choice, need_run, need_best, log))
+    if settings.recorded_best and stale["best constants"]:
+        n = stale.pop("best constants")
+        reused = f"{n} best constants recorded by other code: compared with as recorded"
+    else:
+        reused = ""
     warnings = [
         f"{n} {kind} recorded by other code or models: run again" for kind, n in stale.items() if n
     ]
-    return tasks, warnings
+    return tasks, warnings + ([reused] if reused else [])
 
 
 def run_campaign(

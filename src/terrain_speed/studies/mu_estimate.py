@@ -5,8 +5,9 @@ planned with) is compared with the ground's friction at the recorded pose, which
 study sees. `mu_estimate_error` is the absolute error's median and worst over the ticks the
 planner recorded a belief; `mu_overestimate_m` the metres driven while the planning mu was
 above the ground's (the stretches the planner believed it had more grip than it had);
-`mu_overestimate_entry` where that first happened, and what the ground's mu can do from the
-speed the vehicle came in with: stop in v^2 / (2 mu g), turn no tighter than v^2 / (mu g).
+`mu_overestimate_entry` the last time the vehicle came onto ground more slippery than planned
+(onto another surface, or from a planning mu that held), and what the ground's mu can do from
+the speed it came in with: stop in v^2 / (2 mu g), turn no tighter than v^2 / (mu g).
 Those two against the room left (delta, the turn ahead) say in physical terms why a run that
 met a surface more slippery than planned could, or could not, keep within delta.
 """
@@ -46,8 +47,10 @@ def mu_estimate_metrics(
     over = known & (planned > ground + OVERESTIMATE_TOLERANCE)
     driven = distances_m(traces)[:n]
     entry = None
-    if over.any():
-        k = int(np.argmax(over))
+    came_onto = over & ~np.concatenate(([False], over[:-1]))
+    came_onto[1:] |= over[1:] & (ground[1:] != ground[:-1])
+    if came_onto.any():
+        k = int(np.flatnonzero(came_onto)[-1])
         v, mu = abs(float(traces["speed_mps"][k])), float(ground[k])
         entry = {
             "at_m": round(float(np.sum(driven[:k])), 2),

@@ -76,9 +76,8 @@ def test_the_summary_splits_time_ratios_by_the_best_constant_and_counts_unsafe_r
 
 
 def test_the_summary_reports_the_metres_on_an_over_estimated_mu():
-    runs = [
-        {**_record(c, True, 1.0), "mu_overestimate_m": m} for c, m in zip("abcd", (0, 0, 2, 10))
-    ]
+    metres = dict(zip("abcd", (0, 0, 2, 10), strict=True))
+    runs = [{**_record(c, True, 1.0), "mu_overestimate_m": m} for c, m in metres.items()]
     s = summarise("adaptive", [*runs, _record("e", True, 1.0)], {})
     assert s["mu_overestimate_m"] == {"n": 4, "median": 1.0, "p95": 8.8}
     assert markdown_table([("x", s)]).splitlines()[-1].endswith("| 1.0 / 8.8 |")

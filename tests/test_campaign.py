@@ -312,3 +312,15 @@ def test_best_constants_rerun_only_when_the_simulation_code_changes(tmp_path, mo
     _write(tmp_path, "a.yaml", {**FLAT, "friction": 0.9})
     run_campaign(tmp_path, CONSTANT, reuse)
     assert len(_lines(best)) == 3
+
+
+def test_campaign_table_lists_the_unsafe_runs_with_their_delta(tmp_path):
+    # A constant 1 m/s drives up the steep climb and fails on it (an untraversable entry:
+    # unsafe); the flat course finishes and has no row.
+    _write(tmp_path, "flat.yaml", FLAT)
+    _write(tmp_path, "steep.yaml", STEEP)
+    run_campaign(tmp_path, CONSTANT, NO_BEST)
+    result = CliRunner().invoke(app, ["campaign-table", str(tmp_path), "--unsafe"])
+    assert result.exit_code == 0, result.output
+    rows = [r for r in result.stdout.splitlines() if r.startswith(f"| {tmp_path.name} ")]
+    assert len(rows) == 1 and "| steep.yaml |" in rows[0] and "| 1.00 |" in rows[0]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from terrain_speed.studies.campaign_summary import markdown_table, summarise
+from terrain_speed.studies.campaign_summary import markdown_table, summarise, unsafe_table
 from terrain_speed.studies.time_lost import add_up, time_lost_s
 
 
@@ -81,3 +81,16 @@ def test_the_summary_reports_the_metres_on_an_over_estimated_mu():
     s = summarise("adaptive", [*runs, _record("e", True, 1.0)], {})
     assert s["mu_overestimate_m"] == {"n": 4, "median": 1.0, "p95": 8.8}
     assert markdown_table([("x", s)]).splitlines()[-1].endswith("| 1.0 / 8.8 |")
+
+
+def test_the_unsafe_table_sets_each_unsafe_run_against_its_delta():
+    entry = {"at_m": 9.6, "speed_mps": 1.21, "mu_ground": 0.05, "mu_planned": 0.244,
+             "stop_m": 1.49, "turn_radius_m": 2.98}  # fmt: skip
+    runs = [
+        {**_record("a", False, 3.0, wall_contact=True), "mu_overestimate_entry": entry},
+        _record("b", False, 1.0),  # a halt: not unsafe, no row
+    ]
+    s = summarise("adaptive", runs, {})
+    table = unsafe_table([("set", s)], {("set", "a"): 1.11}).splitlines()
+    assert len(table) == 3
+    assert table[-1] == "| set | adaptive | a | x | 1.11 | 0.244 → 0.05 | 1.21 | 1.49 | 2.98 |"

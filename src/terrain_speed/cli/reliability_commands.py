@@ -216,9 +216,15 @@ def campaign_table(
     planner: list[str] = typer.Option(
         [], "--planner", help="Only these store labels (e.g. adaptive+mu-bias=2); repeatable."
     ),
+    unsafe: bool = typer.Option(
+        False,
+        "--unsafe",
+        help="A row per unsafe run instead: where it came onto ground more slippery than "
+        "planned, and the stop and turn that mu allows from its speed, against delta.",
+    ),
 ) -> None:
     """Print the campaigns' results as one Markdown table (a row per directory and label)."""
-    from terrain_speed.studies.campaign_summary import markdown_table
+    from terrain_speed.studies.campaign_summary import markdown_table, unsafe_table
 
     with user_errors():
         rows = []
@@ -237,4 +243,15 @@ def campaign_table(
                     rows.append((d.name, summary))
         if problems:
             raise InputError(problems)
-    print(markdown_table(rows))
+    print(unsafe_table(rows, _deltas(course_dirs)) if unsafe else markdown_table(rows))
+
+
+def _deltas(course_dirs: list[Path]) -> dict[tuple[str, str], float]:
+    """Returns each course file's allowed deviation, keyed (directory name, file name)."""
+    from terrain_speed.world.course_schema import load_course_spec
+
+    out = {}
+    for d in course_dirs:
+        for f in sorted(d.glob("*.yaml")):
+            out[(d.name, f.name)] = load_course_spec(f).deviation_m
+    return out

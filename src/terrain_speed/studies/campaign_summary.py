@@ -159,3 +159,38 @@ TABLE_HEADER = (
 def markdown_table(rows: list[tuple[str, dict[str, Any]]]) -> str:
     """Returns the campaign results table: one row per (course set, summary)."""
     return "\n".join([TABLE_HEADER, *(markdown_row(name, s) for name, s in rows)])
+
+
+UNSAFE_HEADER = (
+    "| courses | planner | course | verdict | δ (m) | came onto μ (planned → ground) "
+    "| at speed (m/s) | stop in (m) | tightest turn radius (m) |\n"
+    "|---|---|---|---|---|---|---|---|---|"
+)
+
+
+def unsafe_table(
+    rows: list[tuple[str, dict[str, Any]]], deltas: dict[tuple[str, str], float]
+) -> str:
+    """Returns a row per unsafe run of the summaries: where it last came onto ground more
+    slippery than planned (its `mu_overestimate_entry`) and what that mu allows from the
+    speed it came with, against the course's delta (`deltas`, keyed (set, course file))."""
+    lines = [UNSAFE_HEADER]
+    for course_set, s in rows:
+        for f in s.get("failed", []):
+            if not f.get("unsafe"):
+                continue
+            e = f.get("mu_overestimate_entry") or {}
+            delta = deltas.get((course_set, f["course"]))
+            cells = [
+                course_set,
+                s["planner"],
+                f["course"],
+                f["why"] or "δ violation",
+                "-" if delta is None else f"{delta:.2f}",
+                f"{e['mu_planned']:g} → {e['mu_ground']:g}" if e else "-",
+                f"{e['speed_mps']:.2f}" if e else "-",
+                f"{e['stop_m']:.2f}" if e else "-",
+                f"{e['turn_radius_m']:.2f}" if e else "-",
+            ]
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)

@@ -97,3 +97,22 @@ def test_mu_estimate_metrics_measure_the_error_and_the_overestimated_distance():
     assert entry["turn_radius_m"] == pytest.approx(2 * entry["stop_m"], rel=1e-2)
     exact = mu_estimate_metrics(course, traces, {"mu_surface": np.full(n, ground)})
     assert exact["mu_overestimate_entry"] is None and exact["mu_overestimate_m"] == 0.0
+
+
+def test_with_the_estimator_off_the_planning_mu_is_the_map_as_told():
+    n = 5
+    traces = {"time_s": np.arange(n) * 0.02, "x_m": np.linspace(0.0, 0.4, n),
+              "y_m": np.zeros(n), "speed_mps": np.full(n, 1.0)}  # fmt: skip
+    off = {"mu_surface": np.full(n, math.nan)}  # the trace of a planner without the estimator
+    exact = build_course(parse_course(_data()))
+    assert mu_estimate_metrics(exact, traces, off)["mu_overestimate_m"] == 0.0
+    over = build_course(parse_course(with_map_error(_data(), "over", np.random.default_rng(0))))
+    got = mu_estimate_metrics(over, traces, off)
+    assert got["mu_overestimate_m"] == pytest.approx(0.42, abs=1e-3)  # 4 x 0.1 m, 0.02 m last
+    assert got["mu_overestimate_entry"]["at_m"] == 0.0
+    unknown = build_course(
+        parse_course(with_map_error(_data(), "unknown", np.random.default_rng(0)))
+    )
+    ground = float(exact.friction_at(np.array([0.0]), np.array([0.0]))[0])
+    planned_ice = mu_estimate_metrics(unknown, traces, off)["mu_estimate_error"]["median"]
+    assert planned_ice == pytest.approx(abs(ground - 0.009), abs=1e-4)  # planned at ice

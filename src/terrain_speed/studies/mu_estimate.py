@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from terrain_speed.planning.settings import EstimatorSettings
 from terrain_speed.studies.time_lost import distances_m
 from terrain_speed.world.course import Course
 
@@ -30,18 +31,23 @@ def mu_estimate_metrics(
     course: Course, traces: Mapping[str, np.ndarray], decisions: Mapping[str, Any] | None
 ) -> dict[str, Any]:
     """Returns {"mu_estimate_error": {"median", "worst"}, "mu_overestimate_m",
-    "mu_overestimate_entry"} (None where the run recorded no belief: a baseline, or the
-    estimator off; the entry None where the planning mu never rose above the ground's)."""
+    "mu_overestimate_entry"} (None where the run recorded no decisions: a baseline; the
+    entry None where the planning mu never rose above the ground's). With the estimator off
+    the planning mu is the map's under the vehicle (an unknown surface at
+    `estimator.unknown_mu`)."""
     empty = {"mu_estimate_error": None, "mu_overestimate_m": None, "mu_overestimate_entry": None}
     if decisions is None or "mu_surface" not in decisions:
         return empty
     n = min(len(traces.get("time_s", ())), len(decisions["mu_surface"]))
-    planned = np.asarray(decisions["mu_surface"][:n], dtype=float)
-    known = np.isfinite(planned)
-    if n == 0 or not known.any():
+    if n == 0:
         return empty
     x = np.asarray(traces["x_m"][:n], dtype=float)
     y = np.asarray(traces["y_m"][:n], dtype=float)
+    planned = np.asarray(decisions["mu_surface"][:n], dtype=float)
+    if not np.isfinite(planned).any():  # the estimator off: the map as told, unknown as ice
+        told = np.asarray(course.robot_map().friction_at(x, y), dtype=float)
+        planned = np.where(np.isnan(told), EstimatorSettings().unknown_mu, told)
+    known = np.isfinite(planned)
     ground = np.asarray(course.friction_at(x, y), dtype=float)
     error = np.abs(planned - ground)[known]
     over = known & (planned > ground + OVERESTIMATE_TOLERANCE)

@@ -94,7 +94,7 @@ class ArcTable:
         return cls(axes, speed, metadata)  # type: ignore[arg-type]
 
     def max_speed_mps(
-        self, turn_rad: np.ndarray, mu: np.ndarray, radius_m: np.ndarray, delta_m: float
+        self, turn_rad: np.ndarray, mu: np.ndarray | float, radius_m: np.ndarray, delta_m: float
     ) -> np.ndarray:
         """Returns the least label over the grid cell around each query (nan outside)."""
         asked = (np.asarray(q, dtype=float) for q in (turn_rad, mu, radius_m))
@@ -105,10 +105,12 @@ class ArcTable:
         lookups = self.__dict__.get("_lookups")
         if lookups is None:
             lookups = self.__dict__["_lookups"] = self._dual_lookups(dual.shape)
-        cell = None
-        for (edges, cells), q in zip(lookups, (t, m, r), strict=True):
-            at = cells.take(np.searchsorted(edges, q))
-            cell = at if cell is None else cell + at
+        (te, tc), (me, mc), (re_, rc) = lookups
+        cell = (
+            tc.take(np.searchsorted(te, t))
+            + mc.take(np.searchsorted(me, m))
+            + rc.take(np.searchsorted(re_, r))
+        )
         least = dual.ravel().take(cell)
         finite = np.isfinite(t + m + r)
         return least if finite.all() else np.where(finite, least, np.nan)

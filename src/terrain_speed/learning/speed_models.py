@@ -184,7 +184,7 @@ class LearnedSpeedModels:
         return SpeedPrediction(value, mean, std)
 
     def arc_max_speed_many(
-        self, turn_rads: np.ndarray, mus: np.ndarray, radii_m: np.ndarray, delta_m: float
+        self, turn_rads: np.ndarray, mus: np.ndarray | float, radii_m: np.ndarray, delta_m: float
     ) -> np.ndarray:
         """Returns the arc trials' max safe speed per (turn, mu, radius) at `delta_m`: the
         least label of the grid cell around it (`arc_table`); nan outside the trials' grid,

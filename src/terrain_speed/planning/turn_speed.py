@@ -94,7 +94,9 @@ class TurnSpeeds:
         self._curves[mu] = curve
         return curve
 
-    def arc_speeds(self, turn_rad: np.ndarray, mu: np.ndarray, radius_m: np.ndarray) -> np.ndarray:
+    def arc_speeds(
+        self, turn_rad: np.ndarray, mu: np.ndarray | float, radius_m: np.ndarray
+    ) -> np.ndarray:
         """Returns the arc trials' max safe speed per (turn, mu, radius) in this corridor,
         clipped to the top speed; nan where the models have no arc table or no trial
         covers the query."""

@@ -97,11 +97,10 @@ class ArcTable:
         self, turn_rad: np.ndarray, mu: np.ndarray | float, radius_m: np.ndarray, delta_m: float
     ) -> np.ndarray:
         """Returns the least label over the grid cell around each query (nan outside)."""
-        asked = (np.asarray(q, dtype=float) for q in (turn_rad, mu, radius_m))
-        t, m, r = np.broadcast_arrays(*asked)
+        t, m, r = (np.asarray(q, dtype=float) for q in (turn_rad, mu, radius_m))
         dual = self._at_delta(float(delta_m))
         if dual is None:
-            return np.full(t.shape, np.nan)
+            return np.full(np.broadcast(t, m, r).shape, np.nan)
         lookups = self.__dict__.get("_lookups")
         if lookups is None:
             lookups = self.__dict__["_lookups"] = self._dual_lookups(dual.shape)
@@ -111,7 +110,7 @@ class ArcTable:
             + mc.take(np.searchsorted(me, m))
             + rc.take(np.searchsorted(re_, r))
         )
-        least = dual.ravel().take(cell)
+        least = dual.ravel().take(cell)  # the queries broadcast (one mu for many turns)
         finite = np.isfinite(t + m + r)
         return least if finite.all() else np.where(finite, least, np.nan)
 

@@ -95,6 +95,26 @@ def test_an_unknown_surface_starts_at_the_most_slippery_and_rises_with_proven_gr
     assert b.planning_mu == pytest.approx(expected, rel=0.05)
 
 
+def test_an_unknown_surface_is_felt_below_the_most_slippery_only_with_confidence():
+    s = EstimatorSettings()
+    # Slides at mu 0.0105 under the sensor's noise: the estimate lies near the trained
+    # minimum, the bound below it; the prior stands.
+    noisy = TractionEstimator(s, [math.nan], DT)
+    _drive(noisy, 0.0105, slide=True, seconds=1.0, noise=3.0)
+    b = noisy.belief(0)
+    assert b.bound_mu < s.unknown_mu and b.planning_mu == s.unknown_mu
+    # Clean slides at mu 0.005: the upper bound is below the minimum too, so it is felt.
+    clean = TractionEstimator(s, [math.nan], DT)
+    _drive(clean, 0.005, slide=True, seconds=2.0)
+    b = clean.belief(0)
+    assert b.source == SOURCE_FELT and b.planning_mu == pytest.approx(0.005, rel=0.3)
+    # Slides at mu 0.05: more grip than the prior, felt and planned at the bound.
+    grip = TractionEstimator(s, [math.nan], DT)
+    _drive(grip, 0.05, slide=True, seconds=2.0, noise=1.0)
+    b = grip.belief(0)
+    assert b.source == SOURCE_FELT and s.unknown_mu < b.planning_mu < 0.05
+
+
 def test_felt_evidence_is_trusted_again_once_the_map_grip_is_proven():
     est = TractionEstimator(EstimatorSettings(), [0.3], DT)
     _drive(est, 0.05, slide=True, seconds=2.0)  # an unmapped patch of ice

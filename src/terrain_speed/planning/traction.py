@@ -13,9 +13,11 @@ the sums average out), forgotten over `forget_m` of travel so that newer evidenc
 The friction a surface is planned with (`Belief`): the map's until the sliding evidence puts
 mu below map / `map_tolerance` with confidence; from then on ("felt") the evidence's lower
 bound or the grip proven since the last slide, whichever is higher, until the tyres prove
-the map's grip again. Where the map says unknown: the grip proven (at least `unknown_mu`)
-until slides are seen, then as felt. Speed-ups on felt and unknown surfaces probe them
-(`probing`): they rise faster, so they either prove more grip or slide and measure mu.
+the map's grip again. Where the map says unknown: the grip proven (at least `unknown_mu`,
+the most slippery trained mu) until the sliding evidence puts mu above `unknown_mu`, or
+below `unknown_mu` / `map_tolerance` with confidence; then as felt. Speed-ups on felt and
+unknown surfaces probe them (`probing`): they rise faster, so they either prove more grip or
+slide and measure mu.
 
 It follows friction estimation at the limit of adhesion (Gustafsson, "Slip-based tire-road
 friction estimation", Automatica 33(6), 1997; Rajamani et al., "Algorithms for real-time
@@ -183,7 +185,11 @@ class TractionEstimator:
                 return Belief(map_mu, SOURCE_MAP, estimate, bound)
             planned = min(map_mu, max(bound, ev.grip_mu))
             return Belief(planned, SOURCE_FELT, estimate, planned)
-        if ev.windows >= s.min_samples:
+        # An unknown surface's prior, the most slippery trained mu, is contradicted as a map
+        # is: by evidence of more grip, or of less with confidence (the bound on ice is wide).
+        if ev.windows >= s.min_samples and (
+            bound >= s.unknown_mu or ev.bounds(s)[2] < s.unknown_mu / s.map_tolerance
+        ):
             planned = max(bound, ev.grip_mu, MU_FLOOR)
             return Belief(planned, SOURCE_FELT, estimate, planned)
         if ev.grip_mu > s.unknown_mu:

@@ -136,11 +136,13 @@ class ArcTable:
             axis = self.axes[3]
             i = int(np.searchsorted(_dual_edges(axis), delta_m))
             d = int(_dual_cells(len(axis), False, True)[i])
-            ok = np.isfinite(delta_m) and d < 2 * len(axis) - 1
-            lo, hi = d // 2, (d + 1) // 2
-            if ok:
-                at_delta = np.minimum(self.speed_mps[..., lo], self.speed_mps[..., hi])
-            cache[delta_m] = _dual_least(at_delta) if ok else None
+            if np.isfinite(delta_m) and d < 2 * len(axis) - 1:  # not below the grid
+                lo, hi = d // 2, (d + 1) // 2
+                cache[delta_m] = _dual_least(
+                    np.minimum(self.speed_mps[..., lo], self.speed_mps[..., hi])
+                )
+            else:
+                cache[delta_m] = None
         return cache[delta_m]
 
     def save(self, models_dir: Path) -> Path:

@@ -177,9 +177,9 @@ class TractionEstimator:
         """Returns the belief on `surface` and the mu it is planned with."""
         s, ev = self.settings, self._evidence[surface]
         map_mu = self.map_mus[surface]
-        estimate = bound = math.nan
+        estimate = bound = upper = math.nan
         if ev.windows > 0.0 and ev.sums[2] > 0.0:
-            estimate, bound, _ = ev.bounds(s)
+            estimate, bound, upper = ev.bounds(s)
         if not math.isnan(map_mu):
             if not ev.felt:
                 return Belief(map_mu, SOURCE_MAP, estimate, bound)
@@ -188,7 +188,7 @@ class TractionEstimator:
         # An unknown surface's prior, the most slippery trained mu, is contradicted as a map
         # is: by evidence of more grip, or of less with confidence (the bound on ice is wide).
         if ev.windows >= s.min_samples and (
-            bound >= s.unknown_mu or ev.bounds(s)[2] < s.unknown_mu / s.map_tolerance
+            bound >= s.unknown_mu or upper < s.unknown_mu / s.map_tolerance
         ):
             planned = max(bound, ev.grip_mu, MU_FLOOR)
             return Belief(planned, SOURCE_FELT, estimate, planned)

@@ -390,9 +390,9 @@ def _tasks(
     stale: dict[str, int] = {"runs": 0, "best constants": 0}
 
     def fresh(records: dict[str, dict[str, Any]], name: str, kind: str) -> bool:
-        r = records.get(name)
-        if r is None or r.get("course_sha256") != digests[name]:
+        if not _same_file(records, name, digests[name]):
             return False
+        r = records[name]
         same = r.get("code_sha256") == code[kind] and (
             kind != "runs" or r.get("models_sha256", "") == models
         )
@@ -410,15 +410,15 @@ def _tasks(
         )
         if need_run or need_best:
             tasks.append((str(f), choice, need_run, need_best, log))
-    if settings.recorded_best and stale["best constants"]:
-        n = stale.pop("best constants")
-        reused = f"{n} best constants recorded by other code: compared with as recorded"
-    else:
-        reused = ""
+    reused = stale.pop("best constants") if settings.recorded_best else 0
     warnings = [
         f"{n} {kind} recorded by other code or models: run again" for kind, n in stale.items() if n
     ]
-    return tasks, warnings + ([reused] if reused else [])
+    if reused:
+        warnings.append(
+            f"{reused} best constants recorded by other code: compared with as recorded"
+        )
+    return tasks, warnings
 
 
 def run_campaign(

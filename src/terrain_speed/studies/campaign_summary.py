@@ -20,15 +20,21 @@ from terrain_speed.studies.time_lost import add_up
 _SPEED_TOL_MPS = 1e-6
 
 
+def _spread(values: list[float], percentile: int, digits: int) -> dict[str, Any]:
+    """Returns {n, median, p<percentile>} of `values`, rounded (None where there are none)."""
+    key = f"p{percentile}"
+    if not values:
+        return {"n": 0, "median": None, key: None}
+    return {
+        "n": len(values),
+        "median": round(statistics.median(values), digits),
+        key: round(float(np.percentile(values, percentile)), digits),
+    }
+
+
 def _ratio_stats(ratios: list[float]) -> dict[str, Any]:
     """Returns {n, median, p90} of time ratios (None where there are none)."""
-    if not ratios:
-        return {"n": 0, "median": None, "p90": None}
-    return {
-        "n": len(ratios),
-        "median": round(statistics.median(ratios), 4),
-        "p90": round(float(np.percentile(ratios, 90)), 4),
-    }
+    return _spread(ratios, 90, 4)
 
 
 def _count(runs: list[dict[str, Any]], key: str) -> int:
@@ -39,13 +45,7 @@ def _overestimate_stats(runs: list[dict[str, Any]]) -> dict[str, Any]:
     """Returns {n, median, p95} of the runs' metres driven on an over-estimated mu (None
     where no run recorded a belief)."""
     metres = [r["mu_overestimate_m"] for r in runs if r.get("mu_overestimate_m") is not None]
-    if not metres:
-        return {"n": 0, "median": None, "p95": None}
-    return {
-        "n": len(metres),
-        "median": round(statistics.median(metres), 3),
-        "p95": round(float(np.percentile(metres, 95)), 3),
-    }
+    return _spread(metres, 95, 3)
 
 
 def _unsafe(r: dict[str, Any]) -> bool:

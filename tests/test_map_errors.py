@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from terrain_speed.cli import app
 from terrain_speed.studies.course_gen import random_course_data
 from terrain_speed.studies.map_errors import MAP_ERRORS, with_map_error
-from terrain_speed.studies.mu_estimate import mu_estimate_metrics
+from terrain_speed.studies.mu_estimate import bounds_after, mu_estimate_metrics
 from terrain_speed.world.course import build_course
 from terrain_speed.world.course_schema import UNKNOWN, parse_course
 
@@ -116,3 +116,18 @@ def test_with_the_estimator_off_the_planning_mu_is_the_map_as_told():
     ground = float(exact.friction_at(np.array([0.0]), np.array([0.0]))[0])
     planned_ice = mu_estimate_metrics(unknown, traces, off)["mu_estimate_error"]["median"]
     assert planned_ice == pytest.approx(abs(ground - 0.009), abs=1e-4)  # planned at ice
+
+
+def test_the_bound_after_5_m_is_judged_per_stretch_of_one_surface():
+    ground = np.array([0.5] * 60 + [0.02] * 60 + [0.3] * 30)  # 6 m, 6 m of ice, 3 m
+    n = len(ground)
+    driven = np.full(n, 0.1)
+    bound = np.where(np.arange(n) < 50, 0.1, 0.3)  # 0.3 from the 50th tick (5 m in) on
+    got = bounds_after(ground, {"mu_bound": bound, "mu_source": ["felt"] * n}, driven, n)
+    # Only the first stretch counts: the ice is below 0.05, the last is 3 m long.
+    assert [g["mu_ground"] for g in got] == [0.5]
+    assert got[0]["at_m"] == 0.0 and got[0]["source"] == "felt"
+    assert got[0]["mu_bound"] == pytest.approx(0.3) and got[0]["near"]  # 0.25 <= 0.3 <= 1.0
+    early = bounds_after(ground, {"mu_bound": np.full(n, 0.2)}, driven, n)
+    assert not early[0]["near"]  # 0.2 < 0.5 / 2
+    assert bounds_after(ground, {"mu_surface": bound}, driven, n) is None  # no estimator

@@ -69,9 +69,8 @@ def test_the_summary_splits_time_ratios_by_the_best_constant_and_counts_unsafe_r
     assert (s["courses_with_safe_constant"], s["finished_of_those"]) == (4, 3)
     assert s["unsafe"] == 1 and s["wall_contacts"] == 1
     table = markdown_table([("seed 9", s)])
-    assert (
-        "| seed 9 | adaptive | 5 | 3 | 3/4 | 0/1/0/0 | 1.150 (2) | 1.190 | 0.500 (1) | - |" in table
-    )
+    row = "| seed 9 | adaptive | 5 | 3 | 3/4 | 0/1/0/0 | 1.150 (2) | 1.190 | 0.500 (1) | - | - |"
+    assert row in table
     assert [f["unsafe"] for f in s["failed"]] == [True, False]
 
 
@@ -80,7 +79,15 @@ def test_the_summary_reports_the_metres_on_an_over_estimated_mu():
     runs = [{**_record(c, True, 1.0), "mu_overestimate_m": m} for c, m in metres.items()]
     s = summarise("adaptive", [*runs, _record("e", True, 1.0)], {})
     assert s["mu_overestimate_m"] == {"n": 4, "median": 1.0, "p95": 8.8}
-    assert markdown_table([("x", s)]).splitlines()[-1].endswith("| 1.0 / 8.8 |")
+    assert markdown_table([("x", s)]).splitlines()[-1].endswith("| 1.0 / 8.8 | - |")
+
+
+def test_the_summary_counts_the_bounds_near_the_ground_5_m_onto_a_surface():
+    felt = [{"near": True}, {"near": False}, {"near": True}]
+    runs = [{**_record("a", True, 1.0), "mu_bound_after_m": felt}, _record("b", True, 1.0)]
+    s = summarise("adaptive", runs, {})
+    assert s["mu_bound_after_m"] == {"stretches": 3, "near": 2, "share": 0.667}
+    assert markdown_table([("x", s)]).splitlines()[-1].endswith("| 2/3 |")
 
 
 def test_the_unsafe_table_sets_each_unsafe_run_against_its_delta():

@@ -56,6 +56,7 @@ def test_a_map_without_contradiction_is_planned_as_told():
     _drive(est, 0.5, slide=False, seconds=3.0)
     b = est.belief(0)
     assert (b.source, b.planning_mu) == (SOURCE_MAP, 0.5)
+    assert est.probe_share(0) == 1.0  # the map holds: no probe
 
 
 def test_sliding_below_the_map_is_felt_and_planned_at_its_lower_bound():
@@ -65,7 +66,7 @@ def test_sliding_below_the_map_is_felt_and_planned_at_its_lower_bound():
     assert b.source == SOURCE_FELT
     assert b.estimate_mu == pytest.approx(0.09, rel=0.15)
     assert 0.05 < b.planning_mu < 0.09  # the bound lies below the ground, not the map
-    assert est.probing(0)
+    assert est.probe_share(0) == EstimatorSettings().probe_share
 
 
 def test_sliding_at_the_map_does_not_contradict_it():
@@ -87,7 +88,7 @@ def test_an_unknown_surface_starts_at_the_most_slippery_and_rises_with_proven_gr
     est = TractionEstimator(s, [math.nan], DT)
     b = est.belief(0)
     assert (b.source, b.planning_mu) == (SOURCE_UNKNOWN, s.unknown_mu)
-    assert est.probing(0)
+    assert est.probe_share(0) == s.unknown_probe_share
     _drive(est, 0.6, slide=False, seconds=2.0)  # accelerating at 0.3 g without a slide
     b = est.belief(0)
     expected = (0.3 * G - s.grip_noise_mps2) / G / s.grip_margin

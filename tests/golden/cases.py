@@ -1,9 +1,9 @@
 """The planner's golden runs: which course, with which settings, faults and seed.
 
 Every case is one closed-loop run of the adaptive planner (the case study's 10 cells, every
-regression course, 20 random courses, and runs that exercise each non-default setting and
-fault kind). `record.py` runs them and stores what they did; `test_planner_golden.py` runs
-them again and asserts that nothing changed.
+regression course, 20 random courses, random courses whose map is wrong or unknown, and runs
+that exercise each non-default setting and fault kind). `record.py` runs them and stores
+what they did; `test_planner_golden.py` runs them again and asserts that nothing changed.
 """
 
 from __future__ import annotations
@@ -53,6 +53,8 @@ def cases() -> list[Case]:
             out.append(Case(f"{folder}/{Path(name).stem}", _rel(DATA / folder / name)))
     for f in sorted(COURSES.glob("random_*.yaml")):
         out.append(Case(f"random/{f.stem}", _rel(f)))
+    for f in sorted(COURSES.glob("map_*.yaml")):  # a map unlike the ground: the estimator
+        out.append(Case(f"map/{f.stem}", _rel(f)))
     case = COURSES / "case_walls_mu0.09.yaml"
     open_05 = COURSES / "case_open_mu0.5.yaml"
     walls_1 = COURSES / "case_walls_mu1.yaml"

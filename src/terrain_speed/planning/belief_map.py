@@ -92,9 +92,10 @@ class GroundBelief:
             )
         return events
 
-    def probing(self) -> bool:
-        """Returns whether speed-ups probe the surface under the vehicle."""
-        return self.estimator is not None and self.estimator.probing(self.surface)
+    def probe_share(self) -> float:
+        """Returns the multiple of the traction limit speed-ups on the surface under the
+        vehicle rise at (1: no probe)."""
+        return 1.0 if self.estimator is None else self.estimator.probe_share(self.surface)
 
     def fields(self) -> tuple[float, float, str]:
         """Returns the trace's belief columns for this tick."""

@@ -255,8 +255,7 @@ class AdaptivePlanner:
         self._target_mps = v
         mu_tyres = terrain.mu_under(i)
         share = p.traction.misaligned_share if align.held or align.loose else 1.0
-        if self._ground.probing():
-            share *= p.estimator.probe_share  # an unknown surface: the speed-up probes it
+        share *= self._ground.probe_share()  # an unknown or felt surface: speed-ups probe it
         limit = traction_limit_mps(self._previous_mps, obs.speed_mps, mu_tyres, share, p)
         if v > limit:
             v, bound, bound_mps = limit, BOUND_TRACTION, limit

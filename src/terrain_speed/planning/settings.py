@@ -264,8 +264,12 @@ class EstimatorSettings(_Group):
     resense_ratio: float = setting(1.1, lo=1.0)
     """The terrain is sensed again when a surface's planning mu moves by this factor."""
     probe_share: float = setting(2.0, lo=1.0)
-    """On an unknown or felt surface speed-ups rise at this multiple of the traction limit:
-    a probe that either proves more grip or slides (and so measures mu)."""
+    """On a surface felt below its map speed-ups rise at this multiple of the traction
+    limit: a probe that either proves more grip or slides (and so measures mu) ..."""
+    unknown_probe_share: float = setting(8.0, lo=1.0)
+    """... and at this one where the map gives no mu: planned from the most slippery
+    trained mu, the bound must climb some 100x to reach common ground, a filter window per
+    step (2x: 1.65x the exact map's time on the seed-5101 unknown set; 8x: 1.18x)."""
 
 
 @dataclasses.dataclass(frozen=True)

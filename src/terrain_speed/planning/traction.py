@@ -196,7 +196,10 @@ class TractionEstimator:
             return Belief(ev.grip_mu, SOURCE_PROVEN, estimate, ev.grip_mu)
         return Belief(s.unknown_mu, SOURCE_UNKNOWN, estimate, bound)
 
-    def probing(self, surface: int) -> bool:
-        """Returns whether speed-ups on `surface` probe it: its mu is unknown or felt below
-        the map, so a faster rise either proves more grip or slides (and measures mu)."""
-        return self._evidence[surface].felt or math.isnan(self.map_mus[surface])
+    def probe_share(self, surface: int) -> float:
+        """Returns the multiple of the traction limit speed-ups on `surface` rise at: its mu
+        unknown (`unknown_probe_share`) or felt below the map (`probe_share`), so that a
+        faster rise either proves more grip or slides (and measures mu); else 1."""
+        if math.isnan(self.map_mus[surface]):
+            return self.settings.unknown_probe_share
+        return self.settings.probe_share if self._evidence[surface].felt else 1.0

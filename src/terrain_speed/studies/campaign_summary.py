@@ -48,6 +48,19 @@ def _overestimate_stats(runs: list[dict[str, Any]]) -> dict[str, Any]:
     return _spread(metres, 95, 3)
 
 
+def _felt_stats(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """Returns {stretches, near, share} over the runs' `mu_bound_after_m`: how many stretches
+    of one surface were driven 5 m or more, and in how many the bound was by then within a
+    factor 2 of the ground's mu (share None where there were none)."""
+    felt = [f for r in runs for f in (r.get("mu_bound_after_m") or [])]
+    near = sum(1 for f in felt if f["near"])
+    return {
+        "stretches": len(felt),
+        "near": near,
+        "share": round(near / len(felt), 3) if felt else None,
+    }
+
+
 def _unsafe(r: dict[str, Any]) -> bool:
     m = r.get("metrics", {})
     return bool(
@@ -109,6 +122,7 @@ def summarise(
         "time_ratio_slower_courses": _ratio_stats(ratios["slower"]),
         "time_lost_s": add_up([r.get("time_lost_s", {}) for r in runs]),
         "mu_overestimate_m": _overestimate_stats(runs),
+        "mu_bound_after_m": _felt_stats(runs),
         "failed": failed,
     }
 
@@ -137,6 +151,7 @@ def markdown_row(course_set: str, s: dict[str, Any]) -> str:
         fmt(top.get("p90")),
         f"{fmt(slow.get('median'))} ({slow.get('n', 0)})",
         _overestimate_cell(s.get("mu_overestimate_m", {})),
+        _felt_cell(s.get("mu_bound_after_m", {})),
     ]
     return "| " + " | ".join(cells) + " |"
 
@@ -148,11 +163,19 @@ def _overestimate_cell(stats: dict[str, Any]) -> str:
     return f"{stats['median']:.1f} / {stats['p95']:.1f}"
 
 
+def _felt_cell(stats: dict[str, Any]) -> str:
+    """Returns "near / stretches" of the bounds judged 5 m onto a surface ("-": none)."""
+    if not stats.get("stretches"):
+        return "-"
+    return f"{stats['near']}/{stats['stretches']}"
+
+
 TABLE_HEADER = (
     "| courses | planner | n | finished | finished / constant-finishable "
     "| flip/wall/δ/untrav. | ratio, top-speed courses: median (n) | p90 "
-    "| ratio, slower courses: median (n) | m on over-estimated μ: median / p95 |\n"
-    "|---|---|---|---|---|---|---|---|---|---|"
+    "| ratio, slower courses: median (n) | m on over-estimated μ: median / p95 "
+    "| bound within 2x of μ 5 m onto a surface |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|"
 )
 
 

@@ -10,6 +10,9 @@ above the ground's (the stretches the planner believed it had more grip than it 
 the speed it came in with: stop in v^2 / (2 mu g), turn no tighter than v^2 / (mu g).
 Those two against the room left (delta, the turn ahead) say in physical terms why a run that
 met a surface more slippery than planned could, or could not, keep within delta.
+`mu_bound_after_m` is, per stretch of one ground mu >= `FELT_MIN_MU` the vehicle drove
+`FELT_AFTER_M` or more, the estimate's lower bound once it had driven that far on it: whether
+the belief came within a factor 2 of the ground (issue 19's measure of how fast it feels).
 """
 
 from __future__ import annotations
@@ -25,6 +28,9 @@ from terrain_speed.world.course import Course
 
 OVERESTIMATE_TOLERANCE = 1e-6  # equal up to rounding is no over-estimate
 GRAVITY_MPS2 = 9.81
+FELT_AFTER_M = 5.0  # metres on a surface after which its bound is judged
+FELT_MIN_MU = 0.05  # below this a factor 2 is a few hundredths: judged apart (docs/estimator.md)
+FELT_FACTOR = 2.0  # the bound is "near" the ground's mu within this factor either way
 
 
 def mu_estimate_metrics(
@@ -35,7 +41,12 @@ def mu_estimate_metrics(
     entry None where the planning mu never rose above the ground's). With the estimator off
     the planning mu is the map's under the vehicle (an unknown surface at
     `estimator.unknown_mu`)."""
-    empty = {"mu_estimate_error": None, "mu_overestimate_m": None, "mu_overestimate_entry": None}
+    empty = {
+        "mu_estimate_error": None,
+        "mu_overestimate_m": None,
+        "mu_overestimate_entry": None,
+        "mu_bound_after_m": None,
+    }
     if decisions is None or "mu_surface" not in decisions:
         return empty
     n = min(len(traces.get("time_s", ())), len(decisions["mu_surface"]))
@@ -73,4 +84,38 @@ def mu_estimate_metrics(
         },
         "mu_overestimate_m": round(float(np.sum(driven[over])), 3),
         "mu_overestimate_entry": entry,
+        "mu_bound_after_m": bounds_after(ground, decisions, driven, n),
     }
+
+
+def bounds_after(
+    ground: np.ndarray, decisions: Mapping[str, Any], driven: np.ndarray, n: int
+) -> list[dict[str, Any]] | None:
+    """Returns, per stretch of one ground mu >= `FELT_MIN_MU` driven `FELT_AFTER_M` or more,
+    {at_m (where the stretch began), mu_ground, mu_bound and source (the belief's, that far
+    in), near (the bound within `FELT_FACTOR` of the ground)}; None without the estimator."""
+    if "mu_bound" not in decisions:
+        return None
+    bound = np.asarray(decisions["mu_bound"][:n], dtype=float)
+    if not np.isfinite(bound).any():
+        return None
+    source = list(decisions.get("mu_source", [""] * n))[:n]
+    edges = np.flatnonzero(ground[1:] != ground[:-1]) + 1
+    out: list[dict[str, Any]] = []
+    for a, b in zip(np.append(0, edges), np.append(edges, n), strict=True):
+        mu = float(ground[a])
+        far = np.flatnonzero(np.cumsum(driven[a:b]) >= FELT_AFTER_M)
+        if mu < FELT_MIN_MU or far.size == 0:
+            continue
+        k = a + int(far[0])
+        felt = float(bound[k])
+        out.append(
+            {
+                "at_m": round(float(np.sum(driven[:a])), 2),
+                "mu_ground": round(mu, 4),
+                "mu_bound": round(felt, 4),
+                "source": source[k],
+                "near": bool(mu / FELT_FACTOR <= felt <= mu * FELT_FACTOR),
+            }
+        )
+    return out

@@ -130,4 +130,7 @@ def test_the_bound_after_5_m_is_judged_per_stretch_of_one_surface():
     assert got[0]["mu_bound"] == pytest.approx(0.3) and got[0]["near"]  # 0.25 <= 0.3 <= 1.0
     early = bounds_after(ground, {"mu_bound": np.full(n, 0.2)}, driven, n)
     assert not early[0]["near"]  # 0.2 < 0.5 / 2
+    unbound = np.where(np.arange(n) < 100, np.nan, 0.3)  # no bound on the first stretch
+    got = bounds_after(ground, {"mu_bound": unbound}, driven, n)
+    assert got[0]["mu_bound"] is None and not got[0]["near"]  # JSON null, not NaN
     assert bounds_after(ground, {"mu_surface": bound}, driven, n) is None  # no estimator

@@ -16,8 +16,8 @@ bound or the grip proven since the last slide, whichever is higher, until the ty
 the map's grip again. Where the map says unknown: the grip proven (at least `unknown_mu`,
 the most slippery trained mu) until the sliding evidence puts mu above `unknown_mu`, or
 below `unknown_mu` / `map_tolerance` with confidence; then as felt. Speed-ups on felt and
-unknown surfaces probe them (`probing`): they rise faster, so they either prove more grip or
-slide and measure mu.
+unknown surfaces probe them (`probe_share`): they rise faster, so they either prove more grip
+or slide and measure mu.
 
 It follows friction estimation at the limit of adhesion (Gustafsson, "Slip-based tire-road
 friction estimation", Automatica 33(6), 1997; Rajamani et al., "Algorithms for real-time

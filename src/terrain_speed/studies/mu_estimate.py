@@ -12,24 +12,25 @@ Those two against the room left (delta, the turn ahead) say in physical terms wh
 met a surface more slippery than planned could, or could not, keep within delta.
 `mu_bound_after_m` is, per stretch of one ground mu >= `FELT_MIN_MU` the vehicle drove
 `FELT_AFTER_M` or more, the estimate's lower bound once it had driven that far on it: whether
-the belief came within a factor 2 of the ground (issue 19's measure of how fast it feels).
+how soon the belief comes within a factor 2 of the ground (None: the surface carried no bound).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
+from terrain_speed.planning.envelope import GRAVITY_MPS2
 from terrain_speed.planning.settings import EstimatorSettings
 from terrain_speed.studies.time_lost import distances_m
 from terrain_speed.world.course import Course
 
 OVERESTIMATE_TOLERANCE = 1e-6  # equal up to rounding is no over-estimate
-GRAVITY_MPS2 = 9.81
 FELT_AFTER_M = 5.0  # metres on a surface after which its bound is judged
-FELT_MIN_MU = 0.05  # below this a factor 2 is a few hundredths: judged apart (docs/estimator.md)
+FELT_MIN_MU = 0.05  # on ice a factor 2 is under the sensors' noise: such stretches are not judged
 FELT_FACTOR = 2.0  # the bound is "near" the ground's mu within this factor either way
 
 
@@ -113,7 +114,7 @@ def bounds_after(
             {
                 "at_m": round(float(np.sum(driven[:a])), 2),
                 "mu_ground": round(mu, 4),
-                "mu_bound": round(felt, 4),
+                "mu_bound": round(felt, 4) if math.isfinite(felt) else None,
                 "source": source[k],
                 "near": bool(mu / FELT_FACTOR <= felt <= mu * FELT_FACTOR),
             }

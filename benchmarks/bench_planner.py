@@ -82,6 +82,7 @@ def main() -> None:
     ap.add_argument("--models", type=Path, default=None)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--noise-repeats", type=int, default=1, help="resets under mu-noise 0.5")
+    ap.add_argument("--tick-passes", type=int, default=5, help="replays of the ticks (median)")
     ap.add_argument("--mu", type=float, default=0.09)
     ap.add_argument("--rule", choices=("envelope", "table"), action="append", default=None)
     ap.add_argument("--friction", choices=("per_point", "lowest"), action="append", default=None)
@@ -109,10 +110,12 @@ def main() -> None:
             params = params_with([f"reaction.rule={rule}"])
             if rule == "envelope":
                 params = params_with([f"envelope.friction={friction}"], params)
-            bench(models, course, args.repeats, params)
+            bench(models, course, args.repeats, params, args.tick_passes)
             if args.param:
                 print(f"    ... with {' '.join(args.param)}")
-                bench(models, course, args.repeats, params_with(args.param, params))
+                bench(
+                    models, course, args.repeats, params_with(args.param, params), args.tick_passes
+                )
 
 
 def bench_reset(models: LearnedSpeedModels, repeats: int) -> None:
@@ -201,7 +204,13 @@ def bench_reset_dir(models: LearnedSpeedModels, folder: Path) -> None:
         )
 
 
-def bench(models: LearnedSpeedModels, course: Course, repeats: int, params: PlannerParams) -> None:
+def bench(
+    models: LearnedSpeedModels,
+    course: Course,
+    repeats: int,
+    params: PlannerParams,
+    tick_passes: int = 5,
+) -> None:
     """Prints the closed-loop share and the single-tick times of one planner setting."""
     sim = Simulation(course)
 
@@ -225,21 +234,28 @@ def bench(models: LearnedSpeedModels, course: Course, repeats: int, params: Plan
 
     # Single ticks on the observations of the last run (pose, encoders, IMU), replayed
     # through a fresh planner on the path the run ended on.
-    planner = AdaptivePlanner(models, params)
-    planner.reset(course.robot_map(), sim.paths)
     last = int(tr["path"][-1])
     obs = [o for o, k in zip(seen, tr["path"], strict=False) if int(k) == last]
-    planner.active_path = last
-    times = np.empty(len(obs))
-    for k, o in enumerate(obs):
-        t0 = time.perf_counter_ns()
-        planner(o)
-        times[k] = (time.perf_counter_ns() - t0) / 1e3
-    med, p99 = float(np.median(times)), float(np.percentile(times, 99))
+    passes = []  # each pass replays every tick through a fresh planner
+    for _ in range(tick_passes):
+        planner = AdaptivePlanner(models, params)
+        planner.reset(course.robot_map(), sim.paths)
+        planner.active_path = last
+        times = np.empty(len(obs))
+        for k, o in enumerate(obs):
+            t0 = time.perf_counter_ns()
+            planner(o)
+            times[k] = (time.perf_counter_ns() - t0) / 1e3
+        passes.append(times)
+    meds = [float(np.median(t)) for t in passes]
+    med = statistics.median(meds)
+    p99 = statistics.median(float(np.percentile(t, 99)) for t in passes)
+    mean = statistics.median(float(np.mean(t)) for t in passes)
     print(
         f"one planner tick (K={models.settings.samples} samples per prediction): median "
-        f"{med:.1f} us, p99 {p99:.1f} us over {len(times)} ticks; target <= 100 us median: "
-        f"{'met' if med <= 100.0 else 'NOT met'}"
+        f"{med:.1f} us (passes {min(meds):.1f}-{max(meds):.1f}), mean {mean:.1f} us, p99 "
+        f"{p99:.1f} us over {len(obs)} ticks x {tick_passes} passes; target <= 100 us "
+        f"median: {'met' if med <= 100.0 else 'NOT met'}"
     )
 
 

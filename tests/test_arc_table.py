@@ -92,3 +92,22 @@ def test_the_shipped_table_is_the_seed_arc_sweeps_and_the_models_answer_from_it(
     # A 90 deg bend of 4 m on mu 0.05 within 0.5 m: the trials kept it at 1.4 m/s.
     got = models.arc_max_speed_many(np.radians([90.0]), np.array([0.05]), np.array([4.0]), 0.5)
     assert got[0] == pytest.approx(1.4)
+
+
+@pytest.mark.parametrize("delta", [0.3, 0.55, 1.0, 2.4, 5.0])
+def test_a_prepared_query_answers_as_the_table_does_bit_for_bit(delta):
+    table = LearnedSpeedModels.load().arcs
+    assert table is not None
+    rng = np.random.default_rng(11)
+    n = 4000
+    turn = rng.uniform(-0.2, 3.5, n)
+    mu = np.exp(rng.uniform(np.log(0.001), np.log(2.0), n))
+    radius = rng.uniform(0.0, 12.0, n)
+    mu[::97], radius[::89] = np.nan, np.inf  # outside the grid too
+    idx = np.flatnonzero(rng.random(n) < 0.7)
+    answer = table.prepared(mu, radius, delta)
+    want = table.max_speed_mps(turn[idx], mu[idx], radius[idx], delta)
+    np.testing.assert_array_equal(answer(turn[idx], idx), want)
+    one_mu = table.prepared(0.05, radius, delta)  # one mu for every point
+    want = table.max_speed_mps(turn[idx], 0.05, radius[idx], delta)
+    np.testing.assert_array_equal(one_mu(turn[idx], idx), want)

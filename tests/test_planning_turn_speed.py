@@ -3,10 +3,13 @@ and on noise-free models a curve is the model's, made non-increasing."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from fakes import AnalyticModels, OneQueryAtATime, command_at, reset_planner, zoned_course_of
 
 from terrain_speed.planning import AdaptivePlanner, PlannerParams
+from terrain_speed.planning.turn_speed import TurnCurve
 
 
 def test_batched_turn_curves_plan_what_one_query_at_a_time_plans():
@@ -39,3 +42,20 @@ def test_batched_turn_curves_plan_what_one_query_at_a_time_plans():
     assert curve is not None
     expected = [analytic.flat_max_speed(0.3, t, planner.delta_flat_m).value_mps for t in curve[0]]
     np.testing.assert_allclose(curve.speed_mps, np.minimum.accumulate(expected), atol=1e-12)
+
+
+def test_a_curve_interpolates_as_numpy_does_bit_for_bit():
+    rng = np.random.default_rng(0)
+    grid = np.linspace(0.0, math.pi, 73)
+    for _ in range(50):
+        rows = [np.minimum.accumulate(rng.uniform(0, 2, 73)), rng.uniform(0, 2, 73)]
+        rows.append(rng.uniform(0, 0.5, 73))
+        lists = (grid.tolist(), *(r.tolist() for r in rows))
+        curve = TurnCurve(grid, *rows, np.ones(73, bool), np.ones(73), lists)
+        numpy_curve = curve._replace(rows=())  # without lists: np.interp itself
+        angles = [*rng.uniform(-0.5, 3.7, 100), *grid, math.nan, math.inf, -math.inf]
+        for theta in angles:
+            got, want = curve.prediction_at(theta), numpy_curve.prediction_at(theta)
+            for field in ("value_mps", "mean_mps", "std_mps"):
+                a, b = getattr(got, field), getattr(want, field)
+                assert a == b or (math.isnan(a) and math.isnan(b)), (theta, field)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -113,6 +114,34 @@ class ArcTable:
         least = dual.ravel().take(cell)  # the queries broadcast (one mu for many turns)
         finite = np.isfinite(t + m + r)
         return least if finite.all() else np.where(finite, least, np.nan)
+
+    def prepared(
+        self, mu: np.ndarray | float, radius_m: np.ndarray, delta_m: float
+    ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+        """Returns `max_speed_mps` for fixed (mu, radius) points, their cells read once:
+        f(turn_rad, idx) answers points idx at turns turn_rad (as many), as `max_speed_mps`
+        would, bit for bit."""
+        m, r = np.asarray(mu, dtype=float), np.asarray(radius_m, dtype=float)
+        dual = self._at_delta(float(delta_m))
+        if dual is None:
+            return lambda turn, idx: np.full(np.shape(turn), np.nan)
+        lookups = self.__dict__.get("_lookups")
+        if lookups is None:
+            lookups = self.__dict__["_lookups"] = self._dual_lookups(dual.shape)
+        (te, tc), (me, mc), (re_, rc) = lookups
+        fixed = mc.take(np.searchsorted(me, m)) + rc.take(np.searchsorted(re_, r))
+        fixed_finite = np.isfinite(m + r)  # one mu broadcasts over the radii
+        everywhere = bool(fixed_finite.all())
+        flat = dual.ravel()
+
+        def answer(turn_rad: np.ndarray, idx: np.ndarray) -> np.ndarray:
+            least = flat.take(tc.take(np.searchsorted(te, turn_rad)) + fixed[idx])
+            finite = np.isfinite(turn_rad)
+            if everywhere and finite.all():
+                return least
+            return np.where(finite & fixed_finite[idx], least, np.nan)
+
+        return answer
 
     def _dual_lookups(self, shape: tuple[int, ...]) -> list[tuple[np.ndarray, np.ndarray]]:
         """Returns per axis (turn, mu, radius) the dual edges and the flat offset of each

@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -192,6 +192,16 @@ class LearnedSpeedModels:
         if self.arcs is None:
             return np.full(np.broadcast(turn_rads, mus, radii_m).shape, np.nan)
         return self.arcs.max_speed_mps(np.abs(turn_rads), mus, radii_m, delta_m)
+
+    def arc_max_speed_prepared(
+        self, mus: np.ndarray | float, radii_m: np.ndarray, delta_m: float
+    ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+        """Returns `arc_max_speed_many` for fixed (mu, radius) points: f(turns, idx) answers
+        points idx at `turns`, the points' cells read once (`ArcTable.prepared`)."""
+        if self.arcs is None:
+            return lambda turns, idx: np.full(np.shape(turns), np.nan)
+        answer = self.arcs.prepared(mus, radii_m, delta_m)
+        return lambda turns, idx: answer(np.abs(turns), idx)
 
     def flat_max_speed_many(
         self, mu: float, turn_rads: np.ndarray, delta_m: float

@@ -12,12 +12,13 @@ arc trials kept within delta (`TurnSpeeds.arc_speeds`, `EnvelopeSettings.arc_spe
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
 
 from terrain_speed.planning.settings import PlannerParams
-from terrain_speed.planning.terrain import Bends, PathTerrain
+from terrain_speed.planning.terrain import PathTerrain
 from terrain_speed.planning.turn_speed import TurnSpeeds
 from terrain_speed.world.geometry import wrap_angle
 
@@ -35,13 +36,7 @@ def braking_envelope(
     `ahead_m` is non-decreasing; `decel_mps2` is one deceleration, or one per point (from
     point k to point k + 1), integrated along the points in closed form.
     """
-    room = np.maximum(ahead_m - margin_m, 0.0)
-    if np.ndim(decel_mps2) == 0:
-        work = float(decel_mps2) * room
-    else:
-        decel = np.asarray(decel_mps2, dtype=float)
-        along = np.concatenate(([0.0], np.cumsum(decel[:-1] * np.diff(ahead_m))))
-        work = np.interp(room, ahead_m, along)
+    work = braking_work(ahead_m, decel_mps2, margin_m)
     allowed_sq = turn_speed_mps * turn_speed_mps + 2.0 * work
     k = int(np.argmin(allowed_sq))
     return math.sqrt(float(allowed_sq[k])), k
@@ -57,7 +52,11 @@ def envelope_bound_mps(
 def turn_angles_rad(heading_rad: np.ndarray, yaw_rad: float, reference: str) -> np.ndarray:
     """Returns eq. 3's turn at each point: |path heading - yaw| ("yaw"), or the larger of that
     and the turn against the path's heading at the first point ("yaw_and_path")."""
-    theta = np.abs(np.remainder(heading_rad - yaw_rad + math.pi, 2.0 * math.pi) - math.pi)
+    theta = heading_rad - yaw_rad  # a fresh array, worked on in place
+    theta += math.pi
+    np.remainder(theta, 2.0 * math.pi, out=theta)
+    theta -= math.pi
+    np.abs(theta, out=theta)
     if reference == "yaw_and_path":
         theta = np.maximum(theta, np.abs(wrap_angle(heading_rad - heading_rad[0])))
     return theta
@@ -91,30 +90,89 @@ def _turn_speeds(
     return v_turn
 
 
-def _arc_speeds(
-    v_turn: np.ndarray,
-    theta: np.ndarray,
-    mu_pts: float | np.ndarray,
-    bends: Bends,
-    i: int,
-    speeds: TurnSpeeds,
+class _Horizon(NamedTuple):
+    """The envelope's horizon from one point: all of it but the vehicle's heading, so fixed
+    by the terrain and the reach (`PathTerrain.memoised` keeps it per point)."""
+
+    end: int  # one past the horizon's last point
+    path_turn_rad: np.ndarray | None  # each point's turn against the path at the first
+    mu: float | np.ndarray  # every point's turn mu (one float where it is uniform)
+    work: np.ndarray  # braking work per unit mass to each point (`braking_work`)
+    arc_points: int  # points on the arc from the first (`Bends.arc_end`; 0: none)
+    arc_speeds: Callable[[np.ndarray, np.ndarray], np.ndarray] | None  # `TurnSpeeds.arc_query`
+
+
+def braking_work(
+    ahead_m: np.ndarray, decel_mps2: float | np.ndarray, margin_m: float
 ) -> np.ndarray:
-    """Returns the turn speeds of the points from i on with the arc trials' speed where the
-    path from i to a point bends one way, never tighter than `ARC_RADIUS_MIN_M` (the arc
-    from i, `Bends.arc_end`), and the trials vouch for a speed there (elsewhere, and where
-    no tested speed kept the arc and every slower one within delta, the sharp corner's
-    speed stands)."""
-    n = min(len(theta), int(bends.arc_end[i]) - i)
-    arc = np.flatnonzero(theta[:n] > 0.0)
-    if arc.size == 0:
+    """Returns the braking work per unit mass over the first ahead - margin metres to each
+    point (`braking_envelope`'s)."""
+    room = np.maximum(ahead_m - margin_m, 0.0)
+    if np.ndim(decel_mps2) == 0:
+        return float(decel_mps2) * room  # type: ignore[arg-type]
+    decel = np.asarray(decel_mps2, dtype=float)
+    along = np.concatenate(([0.0], np.cumsum(decel[:-1] * np.diff(ahead_m))))
+    return np.interp(room, ahead_m, along)
+
+
+def _horizon(
+    terrain: PathTerrain,
+    i: int,
+    reach: tuple[float, float, float],
+    speeds: TurnSpeeds,
+    params: PlannerParams,
+) -> _Horizon | str:
+    """Returns the horizon from point i, or why the envelope cannot be had there."""
+    mu, decel, horizon_m = reach
+    env = params.envelope
+    path = terrain.path
+    j = min(len(path), i + 1 + int(horizon_m / path.spacing_m))
+    heading = path.heading_rad[i:j]
+    path_turn = (
+        np.abs(wrap_angle(heading - heading[0])) if env.turn_reference == "yaw_and_path" else None
+    )
+    mu_pts: float | np.ndarray = mu
+    decel_pts: float | np.ndarray = decel
+    if env.friction == "per_point":
+        ahead_decel = terrain.decel_mps2[i:j]
+        if not (terrain.decel_ok or np.all(np.isfinite(ahead_decel) & (ahead_decel > 0.0))):
+            return "braking deceleration not usable ahead"
+        one_decel = terrain.decel_run_end[i] >= j - 1
+        decel_pts = float(ahead_decel[0]) if one_decel else ahead_decel
+        if terrain.turn_mu_run_end[i] < j - 1:
+            mu_pts = np.minimum.accumulate(terrain.turn_mu[i:j])
+        else:
+            mu_pts = float(terrain.turn_mu[i])
+    work = braking_work(path.s_m[i:j] - float(path.s_m[i]), decel_pts, params.envelope_reach_m)
+    arc_points, arc_speeds = 0, None
+    if terrain.bends is not None:
+        arc_points = min(j - i, int(terrain.bends.arc_end[i]) - i)
+    if arc_points > 0:
+        radius = np.minimum.accumulate(terrain.bends.radius_m[i : i + arc_points])  # type: ignore[union-attr]
+        mu_arc = mu_pts if isinstance(mu_pts, float) else mu_pts[:arc_points]
+        arc_speeds = speeds.arc_query(mu_arc, radius)
+    return _Horizon(j, path_turn, mu_pts, work, arc_points, arc_speeds)
+
+
+def _arc_speeds(v_turn: np.ndarray, theta: np.ndarray, h: _Horizon) -> np.ndarray:
+    """Returns the turn speeds with the arc trials' speed where the path from the first point
+    to a point bends one way, never tighter than `ARC_RADIUS_MIN_M` (the arc, `Bends.arc_end`),
+    and the trials vouch for a speed there (elsewhere, and where no tested speed kept the arc
+    and every slower one within delta, the sharp corner's speed stands)."""
+    if h.arc_speeds is None:
         return v_turn
-    r_min = np.minimum.accumulate(bends.radius_m[i : i + n])[arc]
-    mu_arc = mu_pts if isinstance(mu_pts, float) else mu_pts[arc]
-    v_arc = speeds.arc_speeds(theta[arc], mu_arc, r_min)
-    vouched = np.isfinite(v_arc) & (v_arc > 0.0)
-    out = v_turn.copy()
-    out[arc[vouched]] = v_arc[vouched]
-    return out
+    turns = theta[: h.arc_points]
+    ahead = v_turn[: h.arc_points]  # a view: v_turn is this tick's own array
+    bending = turns > 0.0
+    if bending.all():  # the common case: every arc point turns, no index arrays needed
+        v_arc = h.arc_speeds(turns, slice(None))
+        np.copyto(ahead, v_arc, where=v_arc > 0.0)  # nan (no trial) and 0 (none kept) fail
+        return v_turn
+    arc = np.flatnonzero(bending)
+    v_arc = h.arc_speeds(turns[arc], arc)
+    vouched = v_arc > 0.0
+    ahead[arc[vouched]] = v_arc[vouched]
+    return v_turn
 
 
 def turn_envelope(
@@ -128,33 +186,25 @@ def turn_envelope(
     """Returns the envelope at point i for a vehicle heading `yaw_rad`, or why it cannot be
     had (the caller falls back). `reach` is (mu, decel, horizon) of `horizon.mu_and_horizon`
     (the "lowest" friction form brakes at that decel and turns on that mu alone)."""
-    mu, decel, horizon_m = reach
-    env = params.envelope
+    h = terrain.memoised(
+        "envelope", (i, reach), lambda: _horizon(terrain, i, reach, speeds, params)
+    )
+    if isinstance(h, str):
+        return h
     path = terrain.path
-    j = min(len(path), i + 1 + int(horizon_m / path.spacing_m))
-    theta = turn_angles_rad(path.heading_rad[i:j], yaw_rad, env.turn_reference)
-    mu_pts: float | np.ndarray = mu
-    decel_pts: float | np.ndarray = decel
-    if env.friction == "per_point":
-        ahead_decel = terrain.decel_mps2[i:j]
-        if not (terrain.decel_ok or np.all(np.isfinite(ahead_decel) & (ahead_decel > 0.0))):
-            return "braking deceleration not usable ahead"
-        one_decel = terrain.decel_run_end[i] >= j - 1
-        decel_pts = float(ahead_decel[0]) if one_decel else ahead_decel
-        if terrain.turn_mu_run_end[i] < j - 1:
-            mu_pts = np.minimum.accumulate(terrain.turn_mu[i:j])
-        else:
-            mu_pts = float(terrain.turn_mu[i])
-    v_turn = _turn_speeds(theta, mu_pts, speeds)
+    theta = turn_angles_rad(path.heading_rad[i : h.end], yaw_rad, "yaw")
+    if h.path_turn_rad is not None:
+        theta = np.maximum(theta, h.path_turn_rad)
+    v_turn = _turn_speeds(theta, h.mu, speeds)
     if v_turn is None:
         return "flat prediction not finite on the turn-speed grid"
     # The arc trials entered their arc lined up with the path: a heading off the path is a
     # turn of its own, not the path's bend.
     if (
-        terrain.bends is not None
+        h.arc_points > 0
         and abs(wrap_angle(path.heading_rad[i] - yaw_rad)) <= params.alignment.eps_rad
     ):
-        v_turn = _arc_speeds(v_turn, theta, mu_pts, terrain.bends, i, speeds)
-    s_m = float(path.s_m[i])
-    allowed, kb = braking_envelope(v_turn, path.s_m[i:j] - s_m, decel_pts, params.envelope_reach_m)
-    return EnvelopeAt(allowed, kb, theta, mu_pts)
+        v_turn = _arc_speeds(v_turn, theta, h)
+    allowed_sq = v_turn * v_turn + 2.0 * h.work
+    k = int(np.argmin(allowed_sq))
+    return EnvelopeAt(math.sqrt(float(allowed_sq[k])), k, theta, h.mu)

@@ -211,7 +211,7 @@ class AdaptivePlanner:
         terrain = self._terrains[k]
         i = obs.path_index if self._index_shift < 0 else self._index_shift
         self._index_shift = -1
-        reach = self._rule.reach(terrain, i)
+        reach = terrain.memoised("reach", i, lambda: self._rule.reach(terrain, i))
         if isinstance(reach, str):
             return self._fallback(obs, reach)
         ramps = self._ramps.bounds(k, i, obs, reach, self._rule, self._previous_mps)

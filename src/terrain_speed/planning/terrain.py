@@ -12,7 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
-from typing import NamedTuple
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 
@@ -21,6 +21,7 @@ from terrain_speed.planning.settings import VEHICLE_HALF_LENGTH_M, VEHICLE_TRACK
 from terrain_speed.world.course_map import CourseMap
 from terrain_speed.world.geometry import ResampledPath
 
+T = TypeVar("T")
 SPLIT_MU_RATIO = 2.0  # one track on this many times the other's friction: split mu
 
 
@@ -58,6 +59,21 @@ class PathTerrain:
     turn_mu_run_end: np.ndarray  # ... and of equal turn mus
     bends: Bends | None  # per point, if arcs are used
     surface: np.ndarray  # the map surface under each centre-line point (0: the floor)
+    # Per kind, the last answer that depends on the terrain and a point alone (the reach,
+    # the envelope's horizon): the vehicle stays near one point for several ticks.
+    memo: dict[str, tuple[Any, Any]] = dataclasses.field(
+        default_factory=dict, init=False, compare=False, repr=False
+    )
+
+    def memoised(self, kind: str, key: Any, compute: Callable[[], T]) -> T:
+        """Returns `compute()`, computed anew only when `key` is not the last one of `kind`
+        (`compute` must depend on this terrain and `key` alone)."""
+        last = self.memo.get(kind)
+        if last is not None and last[0] == key:
+            return last[1]  # type: ignore[no-any-return]
+        out = compute()
+        self.memo[kind] = (key, out)
+        return out
 
     def mu_under(self, i: int) -> float:
         """Returns the lowest centre-line mu within the vehicle's half length of point i."""

@@ -7,7 +7,9 @@ of several K-sample adjusted predictions, and the curve is made non-increasing i
 
 from __future__ import annotations
 
+import bisect
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -25,14 +27,40 @@ class TurnCurve(NamedTuple):
     std_mps: np.ndarray
     vouched: np.ndarray  # bool: some trial vouches for the speed (none sharper once not)
     feasible: np.ndarray  # flat_feasible's probability that some speed is safe (as asked)
+    rows: tuple[list[float], ...] = ()  # grid, adjusted, mean, std as lists (`prediction_at`)
 
     def prediction_at(self, theta_rad: float) -> SpeedPrediction:
-        """Returns the curve's (adjusted, mean, std) at `theta_rad`, interpolated."""
-        return SpeedPrediction(
-            float(np.interp(theta_rad, self.grid_rad, self.speed_mps)),
-            float(np.interp(theta_rad, self.grid_rad, self.mean_mps)),
-            float(np.interp(theta_rad, self.grid_rad, self.std_mps)),
-        )
+        """Returns the curve's (adjusted, mean, std) at `theta_rad`, interpolated as
+        `np.interp` does, bit for bit (one search for the three)."""
+        if not self.rows:
+            return SpeedPrediction(
+                float(np.interp(theta_rad, self.grid_rad, self.speed_mps)),
+                float(np.interp(theta_rad, self.grid_rad, self.mean_mps)),
+                float(np.interp(theta_rad, self.grid_rad, self.std_mps)),
+            )
+        grid, *values = self.rows
+        x = float(theta_rad)
+        if x != x:
+            return SpeedPrediction(x, x, x)
+        if x <= grid[0] or x >= grid[-1]:
+            k = 0 if x <= grid[0] else -1
+            return SpeedPrediction(values[0][k], values[1][k], values[2][k])
+        j = bisect.bisect_right(grid, x) - 1
+        if grid[j] == x:
+            return SpeedPrediction(values[0][j], values[1][j], values[2][j])
+        v, m, sd = (_between(x, grid[j], grid[j + 1], f[j], f[j + 1]) for f in values)
+        return SpeedPrediction(v, m, sd)
+
+
+def _between(x: float, x0: float, x1: float, f0: float, f1: float) -> float:
+    """Returns f at x between grid points x0 < x < x1, with `np.interp`'s arithmetic."""
+    slope = (f1 - f0) / (x1 - x0)
+    out = slope * (x - x0) + f0
+    if out != out:  # an infinite slope: from the other end, as numpy does
+        out = slope * (x - x1) + f1
+        if out != out and f0 == f1:
+            out = f0
+    return out
 
 
 class TurnSpeeds:
@@ -90,6 +118,7 @@ class TurnSpeeds:
             preds.std_mps,
             np.logical_and.accumulate(vouched),
             feasible,
+            (grid.tolist(), value.tolist(), preds.mean_mps.tolist(), preds.std_mps.tolist()),
         )
         self._curves[mu] = curve
         return curve
@@ -105,6 +134,19 @@ class TurnSpeeds:
             return np.full(np.shape(turn_rad), np.nan)
         v = np.asarray(many(turn_rad, mu, radius_m, self.delta_m), dtype=float)
         return np.minimum(v, self.params.top_speed_mps)
+
+    def arc_query(
+        self, mu: np.ndarray | float, radius_m: np.ndarray
+    ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+        """Returns `arc_speeds` for fixed (mu, radius) points: f(turns, idx) answers points
+        idx at `turns` (the models read the points' cells once where they can)."""
+        top = self.params.top_speed_mps
+        prepared = getattr(self.models, "arc_max_speed_prepared", None)
+        if callable(prepared):
+            answer = prepared(mu, radius_m, self.delta_m)
+            return lambda turns, idx: np.minimum(answer(turns, idx), top)
+        mus = np.broadcast_to(np.asarray(mu, dtype=float), np.shape(radius_m))
+        return lambda turns, idx: self.arc_speeds(turns, mus[idx], radius_m[idx])
 
     def flat_speed(
         self, mu: float, turn_rad: float, delta_m: float, vouched_only: bool = True

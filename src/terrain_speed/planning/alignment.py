@@ -39,8 +39,24 @@ def misalignment_rad(
     """Returns |phi_x - psi_tau| of eq. (4): the heading against the bearing to pure
     pursuit's intermediate goal from point i."""
     g = intermediate_goal_index(path, i, x_m, y_m, pursuit)
-    bearing = math.atan2(path.ys[g] - y_m, path.xs[g] - x_m)
+    return goal_misalignment_rad(path, g, x_m, y_m, yaw_rad)
+
+
+def goal_misalignment_rad(
+    path: ResampledPath, goal: int, x_m: float, y_m: float, yaw_rad: float
+) -> float:
+    """Returns |phi_x - psi_tau| of eq. (4) against the intermediate goal `goal`."""
+    bearing = math.atan2(path.ys[goal] - y_m, path.xs[goal] - x_m)
     return abs(wrap_angle(bearing - yaw_rad))
+
+
+def pursuit_goal(terrain: PathTerrain, i: int, obs: Observation, pursuit: PursuitParams) -> int:
+    """Returns pure pursuit's intermediate goal from point i for the vehicle at `obs`
+    (asked by eq. 4 and by the steering each tick: found once per pose)."""
+    x, y = obs.x_m, obs.y_m
+    return terrain.memoised(
+        "pursuit_goal", (i, x, y), lambda: intermediate_goal_index(terrain.path, i, x, y, pursuit)
+    )
 
 
 def friction_eps_rad(
@@ -108,7 +124,8 @@ class AlignmentCheck:
         previous tick's target."""
         p = self.params
         a = p.alignment
-        off = misalignment_rad(terrain.path, i, obs.x_m, obs.y_m, obs.yaw_rad, p.pursuit)
+        goal = pursuit_goal(terrain, i, obs, p.pursuit)
+        off = goal_misalignment_rad(terrain.path, goal, obs.x_m, obs.y_m, obs.yaw_rad)
         loose = (
             off >= a.eps_rad
             and a.eps_rule == "friction"

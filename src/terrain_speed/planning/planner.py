@@ -21,7 +21,7 @@ from typing import Any
 
 from terrain_speed.control.controller import Observation
 from terrain_speed.control.speed_interface import SpeedModels
-from terrain_speed.planning.alignment import AlignmentCheck
+from terrain_speed.planning.alignment import AlignmentCheck, pursuit_goal
 from terrain_speed.planning.belief_map import GroundBelief
 from terrain_speed.planning.corner_friction import corner_mus, turn_mus
 from terrain_speed.planning.guards import (
@@ -59,7 +59,7 @@ from terrain_speed.planning.trace import (
     TickDecision,
 )
 from terrain_speed.planning.turn_speed import TurnSpeeds
-from terrain_speed.vehicle.pursuit import yaw_rate_radps
+from terrain_speed.vehicle.pursuit import goal_yaw_rate_radps
 from terrain_speed.world.course_map import CourseMap
 from terrain_speed.world.geometry import ResampledPath
 
@@ -253,14 +253,14 @@ class AdaptivePlanner:
         # Eq. 4 holds this target, not the command on its way up to it: under odometry noise
         # eq. 4 passes for single ticks, and a hold of the ramping command would let it rise.
         self._target_mps = v
-        mu_tyres = terrain.mu_under(i)
+        mu_tyres = terrain.memoised("mu_under", i, lambda: terrain.mu_under(i))
         share = p.traction.misaligned_share if align.held or align.loose else 1.0
         share *= self._ground.probe_share()  # an unknown or felt surface: speed-ups probe it
         limit = traction_limit_mps(self._previous_mps, obs.speed_mps, mu_tyres, share, p)
         if v > limit:
             v, bound, bound_mps = limit, BOUND_TRACTION, limit
             why += f"; speeding up at {p.traction.accel_share:g} mu g (mu={mu_tyres:g})"
-        steer = self._steer(terrain.path, i, obs)
+        steer = self._steer(terrain, i, obs)
         w, unpin = self._unpin.yaw_rate(obs, v, steer, self._previous_mps, self._last_w)
         runaway = self._runaway.check(
             obs,
@@ -305,8 +305,10 @@ class AdaptivePlanner:
             out.append(sorted(found, key=lambda st: st.s_start_m))
         return out
 
-    def _steer(self, path: ResampledPath, i: int, obs: Observation) -> float:
-        w = yaw_rate_radps(path, i, obs.x_m, obs.y_m, obs.yaw_rad, self.params.pursuit)
+    def _steer(self, terrain: PathTerrain, i: int, obs: Observation) -> float:
+        pursuit = self.params.pursuit
+        goal = pursuit_goal(terrain, i, obs, pursuit)
+        w = goal_yaw_rate_radps(terrain.path, goal, obs.x_m, obs.y_m, obs.yaw_rad, pursuit)
         return w if math.isfinite(w) else 0.0
 
     # --- stopping --------------------------------------------------------------------------
@@ -343,7 +345,7 @@ class AdaptivePlanner:
                 self._previous_mps, obs.speed_mps, room_m, terrain.mu_under(i), self.params
             )
         self._previous_mps, self._target_mps = v, 0.0
-        w = self._steer(terrain.path, obs.path_index, obs) if usable else 0.0
+        w = self._steer(terrain, obs.path_index, obs) if usable else 0.0
         self._trace.record(
             TickDecision.stop(
                 obs.time_s,

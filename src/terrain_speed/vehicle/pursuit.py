@@ -60,6 +60,14 @@ def yaw_rate_radps(
 ) -> float:
     """Returns the commanded yaw rate omega = gain * wrap(phi_r - phi_x), eq. (2), clipped."""
     g = intermediate_goal_index(path, nearest, x_m, y_m, params)
+    return goal_yaw_rate_radps(path, g, x_m, y_m, yaw_rad, params)
+
+
+def goal_yaw_rate_radps(
+    path: ResampledPath, goal: int, x_m: float, y_m: float, yaw_rad: float, params: PursuitParams
+) -> float:
+    """Returns eq. (2)'s yaw rate towards the intermediate goal `goal`, clipped."""
+    g = goal
     phi_r = math.atan2(path.ys[g] - y_m, path.xs[g] - x_m)
     w = params.gain * wrap_angle(phi_r - yaw_rad)
     lim = params.max_yaw_rate_radps

@@ -166,3 +166,62 @@ def test_the_planner_plans_an_unknown_surface_at_the_most_slippery_mu():
 def test_settings_are_range_checked():
     with pytest.raises(ValueError, match="map_tolerance"):
         dataclasses.replace(EstimatorSettings(), map_tolerance=0.5)
+
+
+def _yawing(t: float, v: float, yaw_radps: float, cmd_yaw_radps: float) -> Observation:
+    w = v / WHEEL_RADIUS_M
+    return Observation(
+        t, 0.0, 0.0, 0.0, 0.0, v, 0, 0.0, wheel_speeds_radps=(w, w, w, w),
+        gyro_radps=(0.0, 0.0, yaw_radps), accel_mps2=(0.0, 0.0, G),
+        cmd_speed_mps=v, cmd_yaw_rate_radps=cmd_yaw_radps,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("yaw", "cmd", "lost"),
+    [
+        (0.1, 1.0, True),  # commanded left, the body barely turns
+        (-0.2, 1.0, True),  # ... or turns the other way
+        (-0.2, -1.0, True),  # turning right as commanded, but at a fifth of it
+        (-0.9, -1.0, False),  # on grip the body follows
+        (0.9, 1.0, False),
+        (0.0, 0.2, False),  # a small command's response is lost in the lag
+    ],
+)
+def test_the_body_not_turning_as_commanded_is_noticed(yaw, cmd, lost):
+    s = EstimatorSettings()
+    est = TractionEstimator(s, [0.5], DT)
+    for k in range(50):
+        est.update(_yawing(k * DT, 0.5, yaw, cmd), 0)
+    assert est.steering_lost() is lost
+    off = TractionEstimator(dataclasses.replace(s, yaw_response=0.0), [0.5], DT)
+    for k in range(50):
+        off.update(_yawing(k * DT, 0.5, yaw, cmd), 0)
+    assert not off.steering_lost()
+
+
+def test_the_planner_holds_speed_ups_while_the_body_does_not_turn():
+    spec = {
+        "name": "y",
+        "friction": 0.5,
+        "deviation_m": 1.0,
+        "walls": False,
+        "paths": [{"name": "p", "waypoints": [[0, 0], [40, 0]]}],
+    }
+    course = build_course(parse_course(spec))
+    commands, whys = {}, {}
+    for v, response in ((0.5, 0.0), (0.5, 0.5)):
+        planner = AdaptivePlanner(
+            AnalyticModels(), params_with([f"estimator.yaw_response={response}"])
+        )
+        reset_planner(planner, course)
+        series = []
+        for k in range(40):  # commanded 1 rad/s, the body turns at 0.05
+            obs = dataclasses.replace(_yawing(k * DT, v, 0.05, 1.0), x_m=1.0, path_index=10)
+            series.append(planner(obs)[0])
+        commands[v, response] = series
+        whys[v, response] = planner.decision_trace()["why"][-1]
+    rising, held = commands[0.5, 0.0], commands[0.5, 0.5]
+    assert rising[-1] == 2.0  # unguarded, the command rises to the top speed
+    assert held[-1] == held[20] < 1.5  # under way, from the filter's first ticks on: held
+    assert "turns slower than commanded" in whys[0.5, 0.5]

@@ -117,7 +117,7 @@ class ArcTable:
 
     def prepared(
         self, mu: np.ndarray | float, radius_m: np.ndarray, delta_m: float
-    ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    ) -> Callable[[np.ndarray, np.ndarray | slice], np.ndarray]:
         """Returns `max_speed_mps` for fixed (mu, radius) points, their cells read once:
         f(turn_rad, idx) answers points idx at turns turn_rad (as many), as `max_speed_mps`
         would, bit for bit."""
@@ -134,7 +134,7 @@ class ArcTable:
         everywhere = bool(fixed_finite.all())
         flat = dual.ravel()
 
-        def answer(turn_rad: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        def answer(turn_rad: np.ndarray, idx: np.ndarray | slice) -> np.ndarray:
             least = flat.take(tc.take(np.searchsorted(te, turn_rad)) + fixed[idx])
             finite = np.isfinite(turn_rad)
             if everywhere and finite.all():

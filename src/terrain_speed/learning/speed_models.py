@@ -195,7 +195,7 @@ class LearnedSpeedModels:
 
     def arc_max_speed_prepared(
         self, mus: np.ndarray | float, radii_m: np.ndarray, delta_m: float
-    ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    ) -> Callable[[np.ndarray, np.ndarray | slice], np.ndarray]:
         """Returns `arc_max_speed_many` for fixed (mu, radius) points: f(turns, idx) answers
         points idx at `turns`, the points' cells read once (`ArcTable.prepared`)."""
         if self.arcs is None:

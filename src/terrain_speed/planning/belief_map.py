@@ -97,6 +97,10 @@ class GroundBelief:
         vehicle rise at (1: no probe)."""
         return 1.0 if self.estimator is None else self.estimator.probe_share(self.surface)
 
+    def steering_lost(self) -> bool:
+        """Returns whether the body fails to turn as commanded (False: no estimator)."""
+        return self.estimator is not None and self.estimator.steering_lost()
+
     def fields(self) -> tuple[float, float, str]:
         """Returns the trace's belief columns for this tick."""
         b = self.belief

@@ -99,7 +99,9 @@ class _Horizon(NamedTuple):
     mu: float | np.ndarray  # every point's turn mu (one float where it is uniform)
     work: np.ndarray  # braking work per unit mass to each point (`braking_work`)
     arc_points: int  # points on the arc from the first (`Bends.arc_end`; 0: none)
-    arc_speeds: Callable[[np.ndarray, np.ndarray], np.ndarray] | None  # `TurnSpeeds.arc_query`
+    arc_speeds: (
+        Callable[[np.ndarray, np.ndarray | slice], np.ndarray] | None
+    )  # `TurnSpeeds.arc_query`
 
 
 def braking_work(

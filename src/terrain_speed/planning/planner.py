@@ -256,10 +256,18 @@ class AdaptivePlanner:
         mu_tyres = terrain.memoised("mu_under", i, lambda: terrain.mu_under(i))
         share = p.traction.misaligned_share if align.held or align.loose else 1.0
         share *= self._ground.probe_share()  # an unknown or felt surface: speed-ups probe it
+        # The body turning slower than commanded holds speed-ups above the creep (a pivot's
+        # yaw lags on ice, and creeping is how pursuit turns a vehicle at rest).
+        under_way = max(self._previous_mps, obs.speed_mps) >= p.alignment.creep_mps
+        lost = under_way and self._ground.steering_lost()
+        if lost:
+            share = 0.0
         limit = traction_limit_mps(self._previous_mps, obs.speed_mps, mu_tyres, share, p)
         if v > limit:
             v, bound, bound_mps = limit, BOUND_TRACTION, limit
             why += f"; speeding up at {p.traction.accel_share:g} mu g (mu={mu_tyres:g})"
+            if lost:
+                why += "; held: the body turns slower than commanded"
         steer = self._steer(terrain, i, obs)
         w, unpin = self._unpin.yaw_rate(obs, v, steer, self._previous_mps, self._last_w)
         runaway = self._runaway.check(

@@ -119,6 +119,7 @@ class TractionEstimator:
         self._slip = 0.0
         self.used_mu = 0.0  # the filtered friction in use (for the trace)
         self.sliding = False
+        self._yaw = [0.0, 0.0]  # the gyro's yaw rate and the commanded one, low-passed
 
     def update(self, obs: Observation, surface: int) -> None:
         """Takes one tick's readings with the vehicle on map surface `surface`."""
@@ -128,6 +129,9 @@ class TractionEstimator:
         wheels = WHEEL_RADIUS_M * 0.25 * (fl + fr + rl + rr)
         slip = wheels - obs.speed_mps
         self._slip += self._alpha_fast * (slip - self._slip)
+        yaw = self._yaw
+        yaw[0] += self._alpha * (obs.gyro_radps[2] - yaw[0])
+        yaw[1] += self._alpha * (obs.cmd_yaw_rate_radps - yaw[1])
         along, across, normal = self._forces(ax, ay, az)
         keep = math.exp(-abs(obs.speed_mps) * self._dt_s / s.forget_m)
         for ev in self._evidence:
@@ -195,6 +199,16 @@ class TractionEstimator:
         if ev.grip_mu > s.unknown_mu:
             return Belief(ev.grip_mu, SOURCE_PROVEN, estimate, ev.grip_mu)
         return Belief(s.unknown_mu, SOURCE_UNKNOWN, estimate, bound)
+
+    def steering_lost(self) -> bool:
+        """Returns whether the body turns at under `yaw_response` of the yaw rate commanded
+        (filtered; commands over `yaw_response_min_radps` only): the tyres' grip is spent,
+        and a speed-up would take what is left from the turn."""
+        s = self.settings
+        measured, commanded = self._yaw
+        if s.yaw_response <= 0.0 or abs(commanded) < s.yaw_response_min_radps:
+            return False
+        return measured * math.copysign(1.0, commanded) < s.yaw_response * abs(commanded)
 
     def probe_share(self, surface: int) -> float:
         """Returns the multiple of the traction limit speed-ups on `surface` rise at: its mu

@@ -137,7 +137,7 @@ class TurnSpeeds:
 
     def arc_query(
         self, mu: np.ndarray | float, radius_m: np.ndarray
-    ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    ) -> Callable[[np.ndarray, np.ndarray | slice], np.ndarray]:
         """Returns `arc_speeds` for fixed (mu, radius) points: f(turns, idx) answers points
         idx at `turns` (the models read the points' cells once where they can)."""
         top = self.params.top_speed_mps

@@ -56,6 +56,9 @@ def test_a_map_without_contradiction_is_planned_as_told():
     _drive(est, 0.5, slide=False, seconds=3.0)
     b = est.belief(0)
     assert (b.source, b.planning_mu) == (SOURCE_MAP, 0.5)
+    s = EstimatorSettings()  # the bound is the grip the speed-up at 0.25 g has shown
+    assert b.bound_mu == pytest.approx((0.25 * G - s.grip_noise_mps2) / G / s.grip_margin, rel=0.05)
+    assert math.isnan(TractionEstimator(s, [0.5], DT).belief(0).bound_mu)  # nothing shown yet
     assert est.probe_share(0) == 1.0  # the map holds: no probe
 
 

@@ -52,7 +52,7 @@ class Belief:
     planning_mu: float
     source: str  # SOURCE_*
     estimate_mu: float  # the sliding evidence's estimate (nan: none yet)
-    bound_mu: float  # the bound planned with: the evidence's lower bound, or the grip proven
+    bound_mu: float  # a lower bound on mu: the sliding evidence's, or the grip proven if higher
 
 
 class _Evidence:
@@ -185,8 +185,9 @@ class TractionEstimator:
         if ev.windows > 0.0 and ev.sums[2] > 0.0:
             estimate, bound, upper = ev.bounds(s)
         if not math.isnan(map_mu):
-            if not ev.felt:
-                return Belief(map_mu, SOURCE_MAP, estimate, bound)
+            if not ev.felt:  # planned on the map; the bound is what the tyres have shown
+                shown = ev.grip_mu if math.isnan(bound) else max(bound, ev.grip_mu)
+                return Belief(map_mu, SOURCE_MAP, estimate, shown if shown > 0.0 else math.nan)
             planned = min(map_mu, max(bound, ev.grip_mu))
             return Belief(planned, SOURCE_FELT, estimate, planned)
         # An unknown surface's prior, the most slippery trained mu, is contradicted as a map

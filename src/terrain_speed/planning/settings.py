@@ -263,8 +263,8 @@ class EstimatorSettings(_Group):
     lengths)."""
     yaw_response: float = setting(0.5, lo=0.0)
     """While the body turns at under this share of the commanded yaw rate (filtered), no
-    speed-up (0: off): the grip is spent, a speed-up would take the turn's (on grip the
-    response is 0.84-1.24 of the command)."""
+    speed-up above the creep (0: off): the grip is spent, a speed-up would take the turn's
+    (on grip the response is 0.84-1.24 of the command)."""
     yaw_response_min_radps: float = setting(0.3, lo=0.0)
     """... for commands over this yaw rate (a small one's response is lost in the lag)."""
     resense_ratio: float = setting(1.1, lo=1.0)

@@ -17,7 +17,9 @@ the map's grip again. Where the map says unknown: the grip proven (at least `unk
 the most slippery trained mu) until the sliding evidence puts mu above `unknown_mu`, or
 below `unknown_mu` / `map_tolerance` with confidence; then as felt. Speed-ups on felt and
 unknown surfaces probe them (`probe_share`): they rise faster, so they either prove more grip
-or slide and measure mu.
+or slide and measure mu. The gyro's yaw rate against the commanded one tells when the grip is
+spent on a turn the body does not follow (`steering_lost`): the planner then holds its
+speed-ups.
 
 It follows friction estimation at the limit of adhesion (Gustafsson, "Slip-based tire-road
 friction estimation", Automatica 33(6), 1997; Rajamani et al., "Algorithms for real-time

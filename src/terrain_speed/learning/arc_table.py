@@ -102,10 +102,7 @@ class ArcTable:
         dual = self._at_delta(float(delta_m))
         if dual is None:
             return np.full(np.broadcast(t, m, r).shape, np.nan)
-        lookups = self.__dict__.get("_lookups")
-        if lookups is None:
-            lookups = self.__dict__["_lookups"] = self._dual_lookups(dual.shape)
-        (te, tc), (me, mc), (re_, rc) = lookups
+        (te, tc), (me, mc), (re_, rc) = self._dual_lookups(dual.shape)
         cell = (
             tc.take(np.searchsorted(te, t))
             + mc.take(np.searchsorted(me, m))
@@ -125,10 +122,7 @@ class ArcTable:
         dual = self._at_delta(float(delta_m))
         if dual is None:
             return lambda turn, idx: np.full(np.shape(turn), np.nan)
-        lookups = self.__dict__.get("_lookups")
-        if lookups is None:
-            lookups = self.__dict__["_lookups"] = self._dual_lookups(dual.shape)
-        (te, tc), (me, mc), (re_, rc) = lookups
+        (te, tc), (me, mc), (re_, rc) = self._dual_lookups(dual.shape)
         fixed = mc.take(np.searchsorted(me, m)) + rc.take(np.searchsorted(re_, r))
         fixed_finite = np.isfinite(m + r)  # one mu broadcasts over the radii
         everywhere = bool(fixed_finite.all())
@@ -147,13 +141,17 @@ class ArcTable:
         """Returns per axis (turn, mu, radius) the dual edges and the flat offset of each
         `searchsorted` answer's cell: below the gentlest turn its row stands, below the
         lowest mu or radius nothing does (nan), above them the last stands, and a turn
-        sharper than any trial has none."""
+        sharper than any trial has none (built once: the grid is fixed)."""
+        cached: list[tuple[np.ndarray, np.ndarray]] | None = self.__dict__.get("_lookups")
+        if cached is not None:
+            return cached
         strides = (shape[1] * shape[2], shape[2], 1)
         stands = ((True, False), (False, True), (False, True))
         out = []
         for axis, stride, (below, above) in zip(self.axes[:3], strides, stands, strict=True):
             cells = _dual_cells(len(axis), below, above)
             out.append((_dual_edges(axis), cells * stride))
+        self.__dict__["_lookups"] = out
         return out
 
     def _at_delta(self, delta_m: float) -> np.ndarray | None:

@@ -49,16 +49,14 @@ def envelope_bound_mps(
     return math.sqrt(bound_mps * bound_mps + 2.0 * decel_mps2 * max(ahead_m - margin_m, 0.0))
 
 
-def turn_angles_rad(heading_rad: np.ndarray, yaw_rad: float, reference: str) -> np.ndarray:
-    """Returns eq. 3's turn at each point: |path heading - yaw| ("yaw"), or the larger of that
-    and the turn against the path's heading at the first point ("yaw_and_path")."""
+def turn_angles_rad(heading_rad: np.ndarray, yaw_rad: float) -> np.ndarray:
+    """Returns eq. 3's turn at each point against the yaw: |path heading - yaw| (the
+    "yaw_and_path" reference adds the turn against the path, `_Horizon.path_turn_rad`)."""
     theta = heading_rad - yaw_rad  # a fresh array, worked on in place
     theta += math.pi
     np.remainder(theta, 2.0 * math.pi, out=theta)
     theta -= math.pi
     np.abs(theta, out=theta)
-    if reference == "yaw_and_path":
-        theta = np.maximum(theta, np.abs(wrap_angle(heading_rad - heading_rad[0])))
     return theta
 
 
@@ -194,7 +192,7 @@ def turn_envelope(
     if isinstance(h, str):
         return h
     path = terrain.path
-    theta = turn_angles_rad(path.heading_rad[i : h.end], yaw_rad, "yaw")
+    theta = turn_angles_rad(path.heading_rad[i : h.end], yaw_rad)
     if h.path_turn_rad is not None:
         theta = np.maximum(theta, h.path_turn_rad)
     v_turn = _turn_speeds(theta, h.mu, speeds)

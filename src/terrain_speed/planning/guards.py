@@ -74,6 +74,22 @@ def traction_limit_mps(
     return max(previous_mps, speed_mps) + accel * params.control_dt_s
 
 
+def speed_up_limit_mps(
+    previous_mps: float,
+    speed_mps: float,
+    mu_tyres: float,
+    share: float,
+    steering_lost: bool,
+    params: PlannerParams,
+) -> tuple[float, bool]:
+    """Returns (`traction_limit_mps` at `share`, whether the steering holds it): above the
+    creep speed no rise at all while the body turns slower than commanded (a pivot's yaw lags
+    on ice, and creeping is how pursuit turns a vehicle at rest)."""
+    held = steering_lost and max(previous_mps, speed_mps) >= params.alignment.creep_mps
+    limit = traction_limit_mps(previous_mps, speed_mps, mu_tyres, 0.0 if held else share, params)
+    return limit, held
+
+
 def halt_command_mps(
     previous_mps: float, speed_mps: float, room_m: float, mu_tyres: float, params: PlannerParams
 ) -> float:

@@ -21,7 +21,7 @@ from typing import Any
 
 from terrain_speed.control.controller import Observation
 from terrain_speed.control.speed_interface import SpeedModels
-from terrain_speed.planning.alignment import Alignment, AlignmentCheck, pursuit_goal
+from terrain_speed.planning.alignment import AlignmentCheck, pursuit_goal
 from terrain_speed.planning.belief_map import GroundBelief
 from terrain_speed.planning.corner_friction import corner_mus, turn_mus
 from terrain_speed.planning.guards import (
@@ -30,8 +30,8 @@ from terrain_speed.planning.guards import (
     halt_command_mps,
     observation_fault,
     pose_usable,
+    speed_up_limit_mps,
     stale_pose_decision,
-    traction_limit_mps,
 )
 from terrain_speed.planning.memo import MemoModels
 from terrain_speed.planning.ramp_bounds import (
@@ -253,7 +253,12 @@ class AdaptivePlanner:
         # Eq. 4 holds this target, not the command on its way up to it: under odometry noise
         # eq. 4 passes for single ticks, and a hold of the ramping command would let it rise.
         self._target_mps = v
-        limit, mu_tyres, lost = self._speed_up_limit(obs, terrain, i, align)
+        mu_tyres = terrain.memoised("mu_under", i, lambda: terrain.mu_under(i))
+        share = p.traction.misaligned_share if align.held or align.loose else 1.0
+        share *= self._ground.probe_share()  # an unknown or felt surface: speed-ups probe it
+        limit, lost = speed_up_limit_mps(
+            self._previous_mps, obs.speed_mps, mu_tyres, share, self._ground.steering_lost(), p
+        )
         if v > limit:
             v, bound, bound_mps = limit, BOUND_TRACTION, limit
             why += f"; speeding up at {p.traction.accel_share:g} mu g (mu={mu_tyres:g})"
@@ -279,25 +284,6 @@ class AdaptivePlanner:
         belief = self._ground.fields()
         self._trace.record(TickDecision(*row, aligned, bound, bound_mps, why, v, *belief))
         return v, w
-
-    def _speed_up_limit(
-        self, obs: Observation, terrain: PathTerrain, i: int, align: Alignment
-    ) -> tuple[float, float, bool]:
-        """Returns (the fastest command this tick, the friction under the tyres, whether the
-        steering holds it): the traction limit, at the misaligned share while eq. 4 withholds
-        a speed-up or passes by the friction epsilon only, faster on a surface being probed,
-        and no rise above the creep while the body turns slower than commanded (a pivot's yaw
-        lags on ice, and creeping is how pursuit turns a vehicle at rest)."""
-        p = self.params
-        mu_tyres = terrain.memoised("mu_under", i, lambda: terrain.mu_under(i))
-        share = p.traction.misaligned_share if align.held or align.loose else 1.0
-        share *= self._ground.probe_share()  # an unknown or felt surface: speed-ups probe it
-        under_way = max(self._previous_mps, obs.speed_mps) >= p.alignment.creep_mps
-        lost = under_way and self._ground.steering_lost()
-        if lost:
-            share = 0.0
-        limit = traction_limit_mps(self._previous_mps, obs.speed_mps, mu_tyres, share, p)
-        return limit, mu_tyres, lost
 
     def _follow(self, switch: Switch) -> None:
         """Makes `switch.path` the active path, from its point `switch.start_index` on."""

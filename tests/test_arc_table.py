@@ -111,3 +111,19 @@ def test_a_prepared_query_answers_as_the_table_does_bit_for_bit(delta):
     one_mu = table.prepared(0.05, radius, delta)  # one mu for every point
     want = table.max_speed_mps(turn[idx], 0.05, radius[idx], delta)
     np.testing.assert_array_equal(one_mu(turn[idx], idx), want)
+
+
+def test_a_prepared_query_caps_and_leaves_no_bend_unanswered():
+    table = LearnedSpeedModels.load().arcs
+    assert table is not None
+    rng = np.random.default_rng(12)
+    n = 2000
+    turn = rng.uniform(-0.2, 3.5, n)
+    turn[::7], turn[::11], turn[::13] = 0.0, np.nan, np.inf
+    mu = np.exp(rng.uniform(np.log(0.001), np.log(2.0), n))
+    radius = rng.uniform(0.0, 12.0, n)
+    want = np.minimum(table.max_speed_mps(turn, mu, radius, 0.8), 1.2)
+    idx = np.arange(n)
+    np.testing.assert_array_equal(table.prepared(mu, radius, 0.8, 1.2)(turn, idx), want)
+    bends = table.prepared(mu, radius, 0.8, 1.2, bends_only=True)(turn, idx)
+    np.testing.assert_array_equal(bends, np.where(turn <= 0.0, np.nan, want))

@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -113,29 +114,55 @@ class ArcTable:
         return least if finite.all() else np.where(finite, least, np.nan)
 
     def prepared(
-        self, mu: np.ndarray | float, radius_m: np.ndarray, delta_m: float
+        self,
+        mu: np.ndarray | float,
+        radius_m: np.ndarray,
+        delta_m: float,
+        cap_mps: float = math.inf,
+        bends_only: bool = False,
     ) -> Callable[[np.ndarray, np.ndarray | slice], np.ndarray]:
-        """Returns `max_speed_mps` for fixed (mu, radius) points, their cells read once:
-        f(turn_rad, idx) answers points idx at turns turn_rad (as many), as `max_speed_mps`
-        would, bit for bit."""
+        """Returns `max_speed_mps` for fixed (mu, radius) points, capped at `cap_mps`:
+        f(turn_rad, idx) answers points idx at turns turn_rad (as many), as
+        min(`max_speed_mps`, cap) would, bit for bit, but nan at turns <= 0 if `bends_only`
+        (no bend). Each point's answer is a step function of the turn, tabled once: a query
+        is one search and one lookup."""
         m, r = np.asarray(mu, dtype=float), np.asarray(radius_m, dtype=float)
-        dual = self._at_delta(float(delta_m))
-        if dual is None:
+        steps = self._turn_steps(float(delta_m), float(cap_mps), bends_only)
+        if steps is None:
             return lambda turn, idx: np.full(np.shape(turn), np.nan)
-        (te, tc), (me, mc), (re_, rc) = self._dual_lookups(dual.shape)
-        fixed = mc.take(np.searchsorted(me, m)) + rc.take(np.searchsorted(re_, r))
-        fixed_finite = np.isfinite(m + r)  # one mu broadcasts over the radii
-        everywhere = bool(fixed_finite.all())
-        flat = dual.ravel()
+        edges, flat, width = steps
+        _, (me, mc), (re_, rc) = self._dual_lookups(tuple(2 * len(a) for a in self.axes[:3]))
+        row = mc.take(np.searchsorted(me, m)) + rc.take(np.searchsorted(re_, r))
+        nan_row = len(flat) // width - 1
+        offsets = np.where(np.isfinite(m + r), row, nan_row) * width  # one mu broadcasts
 
         def answer(turn_rad: np.ndarray, idx: np.ndarray | slice) -> np.ndarray:
-            least = flat.take(tc.take(np.searchsorted(te, turn_rad)) + fixed[idx])
-            finite = np.isfinite(turn_rad)
-            if everywhere and finite.all():
-                return least
-            return np.where(finite & fixed_finite[idx], least, np.nan)
+            return flat.take(offsets[idx] + np.searchsorted(edges, turn_rad))
 
         return answer
+
+    def _turn_steps(
+        self, delta_m: float, cap_mps: float, bends_only: bool
+    ) -> tuple[np.ndarray, np.ndarray, int] | None:
+        """Returns (edges, table, width): the answer at (mu, radius) dual cell f and turn t is
+        table[f * width + searchsorted(edges, t)], capped at `cap_mps`; the last row and the
+        end columns (turns of -inf, +inf or nan; with `bends_only` every turn <= 0) are nan
+        (cached per delta, cap and bends_only), or None outside the grid."""
+        cache: dict[tuple[float, float, bool], Any] = self.__dict__.setdefault("_steps_cache", {})
+        key = (delta_m, cap_mps, bends_only)
+        if key not in cache:
+            dual = self._at_delta(delta_m)
+            if dual is None:
+                cache[key] = None
+            else:
+                (te, tc), _, _ = self._dual_lookups(dual.shape)
+                cells = dual.reshape(dual.shape[0], -1)  # (turn cell, mu cell x radius cell)
+                low = [-math.inf, 0.0] if bends_only else [-math.inf]
+                table = np.full((cells.shape[1] + 1, len(tc) + len(low) + 1), np.nan)
+                table[:-1, len(low) : -1] = np.minimum(cells[tc // cells.shape[1]].T, cap_mps)
+                edges = np.concatenate((low, te, [math.inf]))  # nan sorts past inf
+                cache[key] = (edges, table.ravel(), table.shape[1])
+        return cache[key]  # type: ignore[no-any-return]
 
     def _dual_lookups(self, shape: tuple[int, ...]) -> list[tuple[np.ndarray, np.ndarray]]:
         """Returns per axis (turn, mu, radius) the dual edges and the flat offset of each

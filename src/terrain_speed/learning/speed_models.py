@@ -194,13 +194,19 @@ class LearnedSpeedModels:
         return self.arcs.max_speed_mps(np.abs(turn_rads), mus, radii_m, delta_m)
 
     def arc_max_speed_prepared(
-        self, mus: np.ndarray | float, radii_m: np.ndarray, delta_m: float
+        self,
+        mus: np.ndarray | float,
+        radii_m: np.ndarray,
+        delta_m: float,
+        cap_mps: float = math.inf,
+        bends_only: bool = False,
     ) -> Callable[[np.ndarray, np.ndarray | slice], np.ndarray]:
-        """Returns `arc_max_speed_many` for fixed (mu, radius) points: f(turns, idx) answers
-        points idx at `turns`, the points' cells read once (`ArcTable.prepared`)."""
+        """Returns `arc_max_speed_many` for fixed (mu, radius) points, capped at `cap_mps`
+        (nan at a turn of 0 if `bends_only`): f(turns, idx) answers points idx at `turns`,
+        the points' cells read once (`ArcTable.prepared`)."""
         if self.arcs is None:
             return lambda turns, idx: np.full(np.shape(turns), np.nan)
-        answer = self.arcs.prepared(mus, radii_m, delta_m)
+        answer = self.arcs.prepared(mus, radii_m, delta_m, cap_mps, bends_only)
         return lambda turns, idx: answer(np.abs(turns), idx)
 
     def flat_max_speed_many(

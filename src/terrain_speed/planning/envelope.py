@@ -95,7 +95,7 @@ class _Horizon(NamedTuple):
     end: int  # one past the horizon's last point
     path_turn_rad: np.ndarray | None  # each point's turn against the path at the first
     mu: float | np.ndarray  # every point's turn mu (one float where it is uniform)
-    work: np.ndarray  # braking work per unit mass to each point (`braking_work`)
+    two_work: np.ndarray  # twice the braking work per unit mass to each point (`braking_work`)
     arc_points: int  # points on the arc from the first (`Bends.arc_end`; 0: none)
     arc_speeds: (
         Callable[[np.ndarray, np.ndarray | slice], np.ndarray] | None
@@ -151,7 +151,7 @@ def _horizon(
         radius = np.minimum.accumulate(terrain.bends.radius_m[i : i + arc_points])  # type: ignore[union-attr]
         mu_arc = mu_pts if isinstance(mu_pts, float) else mu_pts[:arc_points]
         arc_speeds = speeds.arc_query(mu_arc, radius)
-    return _Horizon(j, path_turn, mu_pts, work, arc_points, arc_speeds)
+    return _Horizon(j, path_turn, mu_pts, 2.0 * work, arc_points, arc_speeds)
 
 
 def _arc_speeds(v_turn: np.ndarray, theta: np.ndarray, h: _Horizon) -> np.ndarray:
@@ -161,17 +161,9 @@ def _arc_speeds(v_turn: np.ndarray, theta: np.ndarray, h: _Horizon) -> np.ndarra
     and every slower one within delta, the sharp corner's speed stands)."""
     if h.arc_speeds is None:
         return v_turn
-    turns = theta[: h.arc_points]
+    v_arc = h.arc_speeds(theta[: h.arc_points], slice(None))  # nan at a turn of 0: no bend
     ahead = v_turn[: h.arc_points]  # a view: v_turn is this tick's own array
-    bending = turns > 0.0
-    if bending.all():  # the common case: every arc point turns, no index arrays needed
-        v_arc = h.arc_speeds(turns, slice(None))
-        np.copyto(ahead, v_arc, where=v_arc > 0.0)  # nan (no trial) and 0 (none kept) fail
-        return v_turn
-    arc = np.flatnonzero(bending)
-    v_arc = h.arc_speeds(turns[arc], arc)
-    vouched = v_arc > 0.0
-    ahead[arc[vouched]] = v_arc[vouched]
+    np.copyto(ahead, v_arc, where=v_arc > 0.0)  # nan (no trial) and 0 (none kept) fail
     return v_turn
 
 
@@ -205,6 +197,7 @@ def turn_envelope(
         and abs(wrap_angle(path.heading_rad[i] - yaw_rad)) <= params.alignment.eps_rad
     ):
         v_turn = _arc_speeds(v_turn, theta, h)
-    allowed_sq = v_turn * v_turn + 2.0 * h.work
+    allowed_sq = v_turn * v_turn
+    allowed_sq += h.two_work
     k = int(np.argmin(allowed_sq))
     return EnvelopeAt(math.sqrt(float(allowed_sq[k])), k, theta, h.mu)

@@ -138,15 +138,20 @@ class TurnSpeeds:
     def arc_query(
         self, mu: np.ndarray | float, radius_m: np.ndarray
     ) -> Callable[[np.ndarray, np.ndarray | slice], np.ndarray]:
-        """Returns `arc_speeds` for fixed (mu, radius) points: f(turns, idx) answers points
-        idx at `turns` (the models read the points' cells once where they can)."""
+        """Returns `arc_speeds` for fixed (mu, radius) points, nan at a turn of 0 (no bend):
+        f(turns, idx) answers points idx at `turns` (the models read the points' cells once
+        where they can)."""
         top = self.params.top_speed_mps
         prepared = getattr(self.models, "arc_max_speed_prepared", None)
         if callable(prepared):
-            answer = prepared(mu, radius_m, self.delta_m)
-            return lambda turns, idx: np.minimum(answer(turns, idx), top)
+            return prepared(mu, radius_m, self.delta_m, top, True)  # type: ignore[no-any-return]
         mus = np.broadcast_to(np.asarray(mu, dtype=float), np.shape(radius_m))
-        return lambda turns, idx: self.arc_speeds(turns, mus[idx], radius_m[idx])
+
+        def answer(turns: np.ndarray, idx: np.ndarray | slice) -> np.ndarray:
+            v = self.arc_speeds(turns, mus[idx], radius_m[idx])
+            return np.where(turns == 0.0, np.nan, v)
+
+        return answer
 
     def flat_speed(
         self, mu: float, turn_rad: float, delta_m: float, vouched_only: bool = True

@@ -142,7 +142,8 @@ def test_labels_from_real_sweeps_and_figures(tmp_path):
 
     written = write_labels(data, data / "labels")
     assert {p.name for p in written.files} == {
-        "flat_labels.parquet", "ramp_labels.parquet", "lookahead.json"
+        "flat_labels.parquet", "ramp_labels.parquet", "descent_band_labels.parquet",
+        "lookahead.json",
     }  # fmt: skip
     flat_table, meta = read_table(data / "labels" / "flat_labels.parquet")
     assert meta["source_provenance_hash"] == "x" and flat_table.num_rows == 4 * len(DELTAS_M)

@@ -16,7 +16,7 @@ from fakes import (
     reset_planner,
 )
 
-from terrain_speed.planning import AdaptivePlanner
+from terrain_speed.planning import AdaptivePlanner, params_with
 from terrain_speed.world.course import build_course, parse_course
 
 
@@ -151,3 +151,46 @@ def test_a_sliding_descent_before_a_sharp_turn_is_refused():
         assert judged["traversable"] is (not refused), judged["reason"]
         if refused:
             assert "descent exit needs 1.52 m/s" in judged["reason"]
+
+
+class _FastBandModels(AnalyticModels):
+    """Refuses every ramp (traversability 0), with a descent fast band from `fast_mps`."""
+
+    def __init__(self, fast_mps: float):
+        super().__init__()
+        self.fast_mps = fast_mps
+
+    def ramp_traversable(self, *, length_m: float, angle_rad: float, mu: float) -> float:
+        return 0.0
+
+    def descent_fast_min_speed(self, length_m: float, angle_rad: float, mu: float) -> float:
+        return self.fast_mps
+
+
+def _short_descent_course():  # type: ignore[no-untyped-def]
+    down = {"at_m": 15.0, "length_m": 0.3, "angle_rad": -0.8}
+    return _descent_course(1.0, down, [[0, 0], [40, 0]], 1.0)
+
+
+def test_a_refused_descent_is_crossed_in_its_fast_band_from_its_lower_speed():
+    planner, judged = _first_judgement(_FastBandModels(1.5), _short_descent_course())
+    assert judged["traversable"] is True and judged["probability"] == 0.0
+    assert judged["bound"]["value_mps"] == 1.5 and judged["upper"]["value_mps"] == 2.0
+    assert planner.halted is None
+
+
+def test_no_fast_band_or_the_setting_off_leaves_the_descent_refused():
+    _, judged = _first_judgement(_FastBandModels(math.nan), _short_descent_course())
+    assert judged["traversable"] is False and judged["reason"] == "traversability p=0.00"
+    off = AdaptivePlanner(_FastBandModels(1.5), params_with(["ramps.descent_fast_band=false"]))
+    path = reset_planner(off, _short_descent_course())[0]
+    off(observation(0.0, 0.0, 0.0, path))
+    assert off.decision_trace()["ramp_judgements"]["p/0"]["traversable"] is False
+
+
+def test_a_fast_band_the_turn_after_the_descent_cannot_take_is_refused():
+    down = {"at_m": 15.0, "length_m": 0.3, "angle_rad": -0.8}
+    course = _descent_course(1.0, down, [[0, 0], [15.8, 0], [15.8, 10]], 1.0)
+    _, judged = _first_judgement(_FastBandModels(1.9), course)
+    assert judged["traversable"] is False
+    assert judged["reason"].startswith("traversability p=0.00; fast band from 1.90 m/s: ")

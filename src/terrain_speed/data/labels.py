@@ -10,6 +10,8 @@
   on a grid descent only if it also succeeded on the next longer and the next steeper grid
   descent (same mu; see `ramp_labels`), so a label holds for the descents between it and its
   harder neighbours, where the planner's ramps lie.
+- Descent fast bands (ours): per grid descent, the lowest tested speed from which it and its
+  harder neighbours were crossed at every faster tested speed (`descent_band_labels`).
 - Look-ahead (section V-B-3, Table I): from stopping distances at top speed.
 """
 
@@ -45,6 +47,7 @@ FLAT_SPEED_MIN_DELTA_M = 0.25
 PAPER_TABLE_I = ((0.2, None, 2.5), (0.04, 0.2, 5.0), (0.009, 0.04, 10.0), (0.0, 0.009, 15.0))
 LOOKAHEAD_ROUND_M = 0.5
 ARC_LABELS = "arc_labels.parquet"
+DESCENT_BAND_LABELS = "descent_band_labels.parquet"
 LOOKAHEAD_RULE = (
     "look-ahead of a mu bin = stopping distance from top speed at the bin's lowest mu "
     "(log-log interpolation between measured mus; the open lowest bin uses the lowest "
@@ -204,6 +207,36 @@ RAMP_LABEL_SCHEMA = pa.schema(
 )
 
 
+def descent_band_labels(rows: Sequence[dict[str, Any]]) -> pa.Table:
+    """Returns per grid descent (length, angle < 0, mu) the lowest tested speed from which
+    every faster tested speed crossed it and its harder neighbours (as `ramp_labels` judges
+    a descent; nan where the fastest tested speed failed on one of them).
+
+    Short steep descents flip at middle speeds and are crossed slow and fast (0.5 m at
+    -0.8 rad on mu 0.5: 0.1-0.4 and 1.5-2.0 m/s): the vehicle leaves the crest fast enough to
+    land past the slope. `ramp_labels` keeps only the slow run; this is the fast one."""
+    groups: dict[tuple[float, float, float], dict[float, bool]] = defaultdict(dict)
+    for r in rows:
+        if r["angle_rad"] < 0:
+            groups[(r["length_m"], r["angle_rad"], r["mu"])][r["speed_mps"]] = bool(r["success"])
+    cells = set(groups)
+    out = []
+    for (length, angle, mu), ok_at in sorted(groups.items()):
+        near = _harder_neighbours(cells, length, angle, mu)
+        lowest = math.nan
+        for v in sorted(ok_at, reverse=True):
+            if not all(groups[c].get(v, True) for c in near):
+                break
+            lowest = v
+        out.append({"length_m": length, "angle_rad": angle, "mu": mu,
+                    "fast_min_speed_mps": lowest, "n_speeds": len(ok_at)})  # fmt: skip
+    schema = pa.schema(
+        [(c, pa.float64()) for c in ("length_m", "angle_rad", "mu", "fast_min_speed_mps")]
+        + [("n_speeds", pa.int64())]
+    )
+    return pa.Table.from_pylist(out, schema=schema)
+
+
 def _ramp_band(
     speeds: Sequence[float], ok: Sequence[bool], descent: bool
 ) -> tuple[float, float] | None:
@@ -339,9 +372,11 @@ def write_labels(data_dir: Path, out_dir: Path) -> LabelsWritten:
     if "ramp" in present:
         table, meta = load_sweep(data_dir, "ramp")
         path = out_dir / "ramp_labels.parquet"
-        write_table(
-            path, ramp_labels(table.to_pylist()), _source_meta(meta, data_dir / "ramp.parquet")
-        )
+        rows = table.to_pylist()
+        write_table(path, ramp_labels(rows), _source_meta(meta, data_dir / "ramp.parquet"))
+        files.append(path)
+        path = out_dir / DESCENT_BAND_LABELS
+        write_table(path, descent_band_labels(rows), _source_meta(meta, data_dir / "ramp.parquet"))
         files.append(path)
     if "stopping" in present:
         table, meta = load_sweep(data_dir, "stopping")

@@ -47,6 +47,11 @@ import numpy as np
 
 from terrain_speed.control.speed_interface import SpeedPrediction, SpeedPredictions
 from terrain_speed.learning.arc_table import ArcTable, ArcTableError, load_arc_table
+from terrain_speed.learning.descent_bands import (
+    DescentBands,
+    DescentBandsError,
+    load_descent_bands,
+)
 from terrain_speed.learning.domain import (
     DOMAIN_TOL,
     check_finite,
@@ -117,9 +122,11 @@ class LearnedSpeedModels:
         settings: UncertaintySettings | None = None,
         source: str = "",
         arcs: ArcTable | None = None,
+        descents: DescentBands | None = None,
     ):
         self.settings = settings or UncertaintySettings()
         self.arcs = arcs  # the arc trials' table; None: bends are taken as sharp corners
+        self.descents = descents  # the descents' fast bands; None: refused descents stay so
         self.networks = dict(networks)
         self.lookahead = lookahead
         self.source = source
@@ -157,9 +164,10 @@ class LearnedSpeedModels:
         table = load_lookahead(models_dir / LOOKAHEAD_FILE, expected_sha256=lookahead_sha256)
         try:
             arcs = load_arc_table(models_dir)
-        except ArcTableError as err:
+            descents = load_descent_bands(models_dir)
+        except (ArcTableError, DescentBandsError) as err:
             raise ModelFileError(err.problems) from None
-        return cls(networks, table, settings, source=str(models_dir), arcs=arcs)
+        return cls(networks, table, settings, str(models_dir), arcs, descents)
 
     # --- the SpeedModels protocol ---------------------------------------------------------
 
@@ -182,6 +190,14 @@ class LearnedSpeedModels:
         if notes:
             return SpeedPrediction(value, mean, std, False, "; ".join(notes), vouched)
         return SpeedPrediction(value, mean, std)
+
+    def descent_fast_min_speed(self, length_m: float, angle_rad: float, mu: float) -> float:
+        """Returns the lowest speed from which the ramp trials around a descent crossed it at
+        every faster speed (`descent_bands`); nan where none vouch for one, or the set has no
+        such table."""
+        if self.descents is None:
+            return math.nan
+        return self.descents.fast_min_speed_mps(length_m, angle_rad, mu)
 
     def arc_max_speed_many(
         self, turn_rads: np.ndarray, mus: np.ndarray | float, radii_m: np.ndarray, delta_m: float

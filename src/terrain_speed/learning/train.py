@@ -34,9 +34,10 @@ import numpy as np
 import optax
 
 from terrain_speed.artifacts import sha256_file, write_atomic
-from terrain_speed.data.labels import ARC_LABELS
+from terrain_speed.data.labels import ARC_LABELS, DESCENT_BAND_LABELS
 from terrain_speed.data.store import read_table
 from terrain_speed.learning.arc_table import ArcTable
+from terrain_speed.learning.descent_bands import DescentBands
 from terrain_speed.learning.model_files import (
     FORMAT_VERSION,
     LOOKAHEAD_FILE,
@@ -363,7 +364,27 @@ def train_all(
     for t in trained.values():
         save_network(models_dir, t.name, t.weights, t.metadata)
     write_arc_table(labels.directory, models_dir)
+    write_descent_bands(labels.directory, models_dir)
     return trained
+
+
+def _table_metadata(meta: dict[str, Any], path: Path) -> dict[str, Any]:
+    """Returns the provenance a table file carries from its label file (`meta` its metadata)."""
+    keep = ("source_provenance_hash", "source_sha256", "vehicle_hash", "mujoco_version")
+    return {**{k: meta[k] for k in keep if k in meta}, "labels_sha256": sha256_file(path)}
+
+
+def write_descent_bands(labels_dir: Path, models_dir: Path) -> Path | None:
+    """Writes the descent fast-band table of `labels_dir`'s descent band labels into
+    `models_dir` (None: the labels have none, and a descent the network refuses stays
+    refused)."""
+    path = Path(labels_dir) / DESCENT_BAND_LABELS
+    if not path.exists():
+        return None
+    table, meta = read_table(path)
+    if table.num_rows == 0:  # a ramp grid without descents
+        return None
+    return DescentBands.from_labels(table, _table_metadata(meta, path)).save(models_dir)
 
 
 def write_arc_table(labels_dir: Path, models_dir: Path) -> Path | None:
@@ -373,8 +394,4 @@ def write_arc_table(labels_dir: Path, models_dir: Path) -> Path | None:
     if not path.exists():
         return None
     table, meta = read_table(path)
-    keep = ("source_provenance_hash", "source_sha256", "vehicle_hash", "mujoco_version")
-    metadata = {k: meta[k] for k in keep if k in meta}
-    return ArcTable.from_labels(table, {**metadata, "labels_sha256": sha256_file(path)}).save(
-        models_dir
-    )
+    return ArcTable.from_labels(table, _table_metadata(meta, path)).save(models_dir)

@@ -5,7 +5,10 @@ uphill maximum] (the maximum goes beyond the paper: steep climbs flip when fast)
 descent by the downhill maximum. Beyond the paper, a ramp the networks pass is still refused
 when its band is empty, when a climb's minimum is above the top speed or its energy floor, or
 cannot be reached, or clashes with the turns around it, and when a descent friction cannot
-hold is left faster than the turns after it (or the grip it runs out onto) allow.
+hold is left faster than the turns after it (or the grip it runs out onto) allow. A descent
+the network refuses is crossed in its fast band where the trials around it vouch for one
+(from the speed at which they crossed at every faster one, up to the top speed), checked as
+a climb's band is.
 """
 
 from __future__ import annotations
@@ -114,7 +117,10 @@ class RampJudge:
         # Not finite: treat as untraversable (never drive onto a ramp on a broken verdict).
         ok = math.isfinite(prob) and prob >= p.ramps.traversable_probability
         if not ok:
-            return RampJudgement(prob, False, None, None, f"traversability p={prob:.2f}")
+            refused = RampJudgement(prob, False, None, None, f"traversability p={prob:.2f}")
+            if ramp.angle_rad < 0 and p.ramps.descent_fast_band:
+                return self.fast_descent(k, ramp, s_m, speed_mps, refused)
+            return refused
         upper = None
         if ramp.angle_rad > 0:
             bound = self.models.uphill_min_speed(
@@ -149,6 +155,35 @@ class RampJudge:
         if not reason and ramp.angle_rad < 0:
             reason = self.descent_conflict(k, ramp, hi)
         return RampJudgement(prob, not reason, bound, upper, reason)
+
+    def fast_descent(
+        self, k: int, ramp: RampAhead, s_m: float, speed_mps: float, refused: RampJudgement
+    ) -> RampJudgement:
+        """Returns the verdict on a descent the network refuses from its fast band: at or
+        above the speed from which the trials around it crossed at every faster speed, up to
+        the top speed, checked as a climb's band is (reach, the turns around it, the exit);
+        `refused` where the trials vouch for no such band or it clashes."""
+        ask = getattr(self.models, "descent_fast_min_speed", None)
+        lo = (
+            float(ask(length_m=ramp.length_m, angle_rad=ramp.angle_rad, mu=ramp.mu))
+            if callable(ask)
+            else math.nan
+        )
+        if not math.isfinite(lo):
+            return refused
+        top = self.params.top_speed_mps
+        note = "fast band of the descent trials"
+        bound = SpeedPrediction(lo, lo, 0.0, True, note)
+        upper = SpeedPrediction(top, top, 0.0, True, note)
+        reason = (
+            self._band_problem(lo, top)
+            or self.reach_conflict(k, ramp, lo, s_m, speed_mps)
+            or self.climb_conflict(k, ramp, lo, what="descent's fast band")
+            or self.descent_conflict(k, ramp, top)
+        )
+        if reason:
+            reason = f"{refused.reason}; fast band from {lo:.2f} m/s: {reason}"
+        return RampJudgement(refused.probability, not reason, bound, upper, reason)
 
     def _band_problem(self, lo: float, hi: float) -> str:
         """Returns why the band [lo, hi] admits no speed, or ""."""

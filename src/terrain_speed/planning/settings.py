@@ -152,6 +152,9 @@ class RampSettings(_Group):
     climb_short_ticks: int = setting(5, lo=1)
     """Unable to reach a climb's lower bound by its start this many ticks in a row, the
     vehicle is not let onto it (replan, else halt)."""
+    descent_fast_band: bool = setting(True)
+    """A descent the network refuses is crossed at or above the speed from which the ramp
+    trials around it crossed at every faster speed (`descent_bands.json`), where they do."""
 
 
 @dataclasses.dataclass(frozen=True)

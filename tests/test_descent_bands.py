@@ -81,8 +81,11 @@ def test_the_file_round_trips_and_refuses_an_edit(tmp_path):
 def test_the_shipped_table_is_the_seed_ramp_trials():
     models = LearnedSpeedModels.load()
     assert models.descents is not None
-    assert models.descents.metadata["source_provenance_hash"] == "a42e7addd474067b"
+    sources = {s["kind"]: s["source_provenance_hash"] for s in models.descents.metadata["sources"]}
+    assert sources == {"ramp": "a42e7addd474067b", "descent": "88f23e3fcf9c9a77"}
     assert (models.descents.axes[2] == [0.05, 0.09, 0.2, 0.5, 1.0]).all()
-    # 0.5 m at -0.7 rad on mu 0.5 crossed at 0.1-0.6 and 1.4-2.0 m/s; robust: from 2.0.
-    assert models.descent_fast_min_speed(0.5, -0.7, 0.5) == 2.0
+    assert {0.4, 0.6, 0.7, 0.8} <= set(models.descents.axes[0].tolist())
+    # 0.5 m at -0.7 rad on mu 0.5 crossed at 0.1-0.6 and 1.4-2.0 m/s, 0.6 m at -0.8 rad
+    # (its next longer and steeper neighbour) from 1.6 m/s.
+    assert models.descent_fast_min_speed(0.5, -0.7, 0.5) == 1.6
     assert DESCENT_FILE == "descent_bands.json"

@@ -105,6 +105,7 @@ SEED_PROVENANCE = {
     "stopping": "6d1dc7cda95762d0",
     "patch": "09db848dfdd63d45",
     "arc": "4dec2f01d783aa4f",  # the extended arc grid (the arc-speed table's data)
+    "descent": "88f23e3fcf9c9a77",  # descents between the ramp lengths (the fast bands' data)
 }
 
 
@@ -118,8 +119,8 @@ def test_seed_provenance_hashes_are_pinned():
 
 
 def test_every_kind_is_registered_once_with_its_own_grid_and_columns():
-    assert KINDS == tuple(TRIAL_KINDS) == ("flat", "ramp", "stopping", "patch", "arc")
-    assert MODEL_KINDS == ("flat", "ramp", "stopping", "arc")
+    assert KINDS == tuple(TRIAL_KINDS) == ("flat", "ramp", "stopping", "patch", "arc", "descent")
+    assert MODEL_KINDS == ("flat", "ramp", "stopping", "arc", "descent")
     assert PRESETS == ("seed", "paper", "quick")
     for name, kind in TRIAL_KINDS.items():
         assert kind.name == name

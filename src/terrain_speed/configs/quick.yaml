@@ -27,3 +27,9 @@ arc:  # 1 turn x 1 mu x 2 radii x 3 speeds = 6 trials
   radius_m: [0.0, 4.0]
   speed_mps: [0.4, 1.2, 2.0]
   delta_m: 4.0
+descent:  # 1 length x 1 angle x 2 mu x 3 speeds = 6 trials
+  length_m: [0.6]
+  angle_rad: [-0.6]
+  mu: [0.09, 1.0]
+  speed_mps: [0.5, 1.25, 2.0]
+  delta_m: 1.0

@@ -46,3 +46,12 @@ arc:  # 8 turns x 7 mu x 6 radii x 10 speeds = 3360 trials, delta = 4 m (judged 
   radius_m: [0.0, 0.5, 1.0, 2.0, 4.0, 8.0]
   speed_mps: {start: 0.2, stop: 2.0, step: 0.2}
   delta_m: 4.0
+descent:  # 4 lengths x 9 descent angles x 5 mu x 20 speeds = 3600 trials: the descent fast bands
+  # Short steep descents flip at middle speeds and are crossed fast; a descent's fast band
+  # must hold on its next longer grid neighbour, and the ramp grid steps from 0.5 to 1 m,
+  # where at -0.8 rad only 2.0 m/s crosses: these lengths say where the fast runs end.
+  length_m: [0.4, 0.6, 0.7, 0.8]
+  angle_rad: [-0.1, -0.2, -0.3, -0.4, -0.5, -0.6, -0.7, -0.8, -0.9]
+  mu: [0.05, 0.09, 0.2, 0.5, 1.0]
+  speed_mps: {start: 0.1, stop: 2.0, step: 0.1}
+  delta_m: 1.0

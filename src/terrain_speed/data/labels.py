@@ -354,6 +354,24 @@ def arc_labels(rows: Sequence[dict[str, Any]], deltas_m: Sequence[float] = DELTA
     return pa.Table.from_pylist(out, schema=schema)
 
 
+def _write_descent_bands(
+    data_dir: Path, out_dir: Path, ramp_rows: list[dict[str, Any]], ramp_meta: dict[str, Any]
+) -> Path:
+    """Writes the descent band labels of the ramp trials and, where present, the descent
+    trials between their lengths; the file's `sources` name both sweeps."""
+    rows, sources = (
+        list(ramp_rows),
+        [{"kind": "ramp", **_source_meta(ramp_meta, data_dir / "ramp.parquet")}],
+    )
+    if (data_dir / "descent.parquet").exists():
+        table, meta = load_sweep(data_dir, "descent")
+        rows += table.to_pylist()
+        sources.append({"kind": "descent", **_source_meta(meta, data_dir / "descent.parquet")})
+    path = out_dir / DESCENT_BAND_LABELS
+    write_table(path, descent_band_labels(rows), {"sources": sources})
+    return path
+
+
 def write_labels(data_dir: Path, out_dir: Path) -> LabelsWritten:
     """Derives every label file from the sweeps present in `data_dir` (at least one)."""
     data_dir, out_dir = Path(data_dir), Path(out_dir)
@@ -375,9 +393,7 @@ def write_labels(data_dir: Path, out_dir: Path) -> LabelsWritten:
         rows = table.to_pylist()
         write_table(path, ramp_labels(rows), _source_meta(meta, data_dir / "ramp.parquet"))
         files.append(path)
-        path = out_dir / DESCENT_BAND_LABELS
-        write_table(path, descent_band_labels(rows), _source_meta(meta, data_dir / "ramp.parquet"))
-        files.append(path)
+        files.append(_write_descent_bands(data_dir, out_dir, rows, meta))
     if "stopping" in present:
         table, meta = load_sweep(data_dir, "stopping")
         lookahead = lookahead_table(table.to_pylist())

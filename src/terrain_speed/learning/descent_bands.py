@@ -67,20 +67,17 @@ class DescentBands:
 
     @classmethod
     def from_labels(cls, labels: pa.Table, metadata: dict[str, Any]) -> DescentBands:
-        """Returns the table of `descent_band_labels` rows (every grid cell labelled)."""
+        """Returns the table of `descent_band_labels` rows, on the product of their lengths,
+        angles and mus (a cell without a row has no fast band)."""
         cols = {
             "length_m": np.asarray(labels.column("length_m").to_numpy(), dtype=float),
             "angle_rad": np.abs(np.asarray(labels.column("angle_rad").to_numpy(), dtype=float)),
             "mu": np.asarray(labels.column("mu").to_numpy(), dtype=float),
         }
         axes = tuple(np.unique(cols[c]) for c in AXES)
-        fast = np.full(tuple(len(a) for a in axes), np.nan)
-        seen = np.zeros(fast.shape, dtype=bool)
+        fast = np.full(tuple(len(a) for a in axes), np.nan)  # a cell no trial ran: no band
         index = tuple(np.searchsorted(a, cols[c]) for a, c in zip(axes, AXES, strict=True))
         fast[index] = labels.column("fast_min_speed_mps").to_numpy()
-        seen[index] = True
-        if not seen.all():
-            raise DescentBandsError("descent band labels: a (length, angle, mu) is missing")
         return cls(axes, fast, metadata)  # type: ignore[arg-type]
 
     def fast_min_speed_mps(self, length_m: float, angle_rad: float, mu: float) -> float:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib.metadata
+import json
 import time
 import zlib
 from collections.abc import Callable
@@ -384,7 +385,10 @@ def write_descent_bands(labels_dir: Path, models_dir: Path) -> Path | None:
     table, meta = read_table(path)
     if table.num_rows == 0:  # a ramp grid without descents
         return None
-    return DescentBands.from_labels(table, _table_metadata(meta, path)).save(models_dir)
+    keep = ("kind", "source_provenance_hash", "vehicle_hash", "mujoco_version")
+    sources = [{k: src[k] for k in keep if k in src} for src in json.loads(meta["sources"])]
+    metadata = {"sources": sources, "labels_sha256": sha256_file(path)}
+    return DescentBands.from_labels(table, metadata).save(models_dir)
 
 
 def write_arc_table(labels_dir: Path, models_dir: Path) -> Path | None:

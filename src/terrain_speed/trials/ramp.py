@@ -89,3 +89,26 @@ RAMP = course_kind(
     check=angle_problems,
     for_models=True,
 )
+
+
+def descent_problems(where: str, values: Mapping[str, Any]) -> list[str]:
+    """Returns a line for every grid angle that is not a descent steeper than 0, within 1 rad."""
+    return [
+        f"{where}.angle_rad: {v} must be a descent, within [-1, 0)"
+        for v in values.get("angle_rad", ())
+        if not -1.0 <= v < 0.0
+    ]
+
+
+# The ramp trial on descents only, at lengths between the ramp grid's: the descent fast-band
+# table's data (`learning.descent_bands`), which the ramp networks are not trained on.
+DESCENT = course_kind(
+    "descent",
+    RampTrial,
+    RampGrid,
+    INPUT_COLUMNS,
+    ramp_trial,
+    ranges=(("mu", *MU_RANGE), ("speed_mps", *SPEED_RANGE_MPS)),
+    check=descent_problems,
+    for_models=True,
+)

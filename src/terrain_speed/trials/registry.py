@@ -6,7 +6,7 @@ from terrain_speed.trials.arc import ARC
 from terrain_speed.trials.flat import FLAT
 from terrain_speed.trials.kind import TrialKind
 from terrain_speed.trials.patch import PATCH
-from terrain_speed.trials.ramp import RAMP
+from terrain_speed.trials.ramp import DESCENT, RAMP
 from terrain_speed.trials.stopping import STOPPING
 
-KINDS: dict[str, TrialKind] = {k.name: k for k in (FLAT, RAMP, STOPPING, PATCH, ARC)}
+KINDS: dict[str, TrialKind] = {k.name: k for k in (FLAT, RAMP, STOPPING, PATCH, ARC, DESCENT)}

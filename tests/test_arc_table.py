@@ -88,7 +88,7 @@ def test_an_incomplete_grid_is_refused():
 def test_the_shipped_table_is_the_seed_arc_sweeps_and_the_models_answer_from_it():
     models = LearnedSpeedModels.load()
     assert models.arcs is not None
-    assert models.arcs.metadata["source_provenance_hash"] == "4dec2f01d783aa4f"
+    assert models.arcs.metadata["source_provenance_hash"] == "4c87901b57f14097"
     # A 90 deg bend of 4 m on mu 0.05 within 0.5 m: the trials kept it at 1.4 m/s.
     got = models.arc_max_speed_many(np.radians([90.0]), np.array([0.05]), np.array([4.0]), 0.5)
     assert got[0] == pytest.approx(1.4)

@@ -221,13 +221,20 @@ def test_out_of_domain_flat_is_conservative_and_reported() -> None:
     assert ref.flat_max_speed(0.5, -1.0, 1.0).in_domain  # a turn's sign does not matter
 
 
+def _networks_only() -> LearnedSpeedModels:
+    """Returns the shipped networks without the arc table (fresh noise draws)."""
+    shipped = LearnedSpeedModels.load()
+    return LearnedSpeedModels(shipped.networks, shipped.lookahead)
+
+
 def test_a_turn_extrapolated_below_the_slowest_trained_speed_is_not_vouched_for() -> None:
     """Below the trained mu the flat speed is the edge's x sqrt(mu / mu_min); where that
-    falls under the slowest trained speed no trial vouches for the floor it is raised to."""
+    falls under the slowest trained speed the network vouches for no speed (without the
+    sharp-corner trials on ice of the arc table, no trial does)."""
     mu_lo = LearnedSpeedModels.load().networks["flat"].domain["mu"][0]
     seen = set()
     for turn_deg, delta_m in ((0.0, 2.0), (60.0, 1.0), (120.0, 0.3), (160.0, 0.3)):
-        ref, ood = LearnedSpeedModels.load(), LearnedSpeedModels.load()  # same noise draws
+        ref, ood = _networks_only(), _networks_only()  # same noise draws
         at_edge = ref.flat_max_speed(mu_lo, math.radians(turn_deg), delta_m)
         below = ood.flat_max_speed(mu_lo / 4, math.radians(turn_deg), delta_m)
         assert at_edge.vouched  # in the data: the trials speak for it
@@ -236,9 +243,28 @@ def test_a_turn_extrapolated_below_the_slowest_trained_speed_is_not_vouched_for(
         assert below.vouched or "unvouched" in below.note
         seen.add(below.vouched)
     assert seen == {True, False}  # both sides of the rule were asked
-    m = LearnedSpeedModels.load()
+    m = _networks_only()
     assert not m.flat_max_speed(mu_lo / 2, math.radians(175), 2.0).vouched  # and sharper
     assert m.flat_max_speed(0.5, math.radians(175), 2.0).vouched  # in-domain mu: floor stays
+
+
+def test_the_sharp_corner_trials_on_ice_vouch_for_the_turns_they_kept_within_delta() -> None:
+    """Below the trained mu the arc sweep's radius-0 trials (mu 0.002 and 0.005) vouch for
+    a turn where every grid corner around it kept the turn within delta at the slowest
+    speed: at mu 0.005 a 90 degree corner within 1 m at 0.2 m/s, not a 150 degree one (the
+    vehicle stalls in the pivot). The speed is the network's either way."""
+    cases = ((0.005, 90.0, 1.0, True), (0.005, 150.0, 1.0, False), (0.003, 90.0, 2.0, True),
+             (0.001, 120.0, 1.0, False))  # fmt: skip
+    for mu, turn_deg, delta_m, want in cases:
+        shipped, bare = LearnedSpeedModels.load(), _networks_only()  # the same noise draws
+        assert shipped.arcs is not None and 0.002 in shipped.arcs.axes[1]
+        got = shipped.flat_max_speed(mu, math.radians(turn_deg), delta_m)
+        alone = bare.flat_max_speed(mu, math.radians(turn_deg), delta_m)
+        assert not alone.vouched and got.vouched is want, (mu, turn_deg, got.note)
+        assert got.value_mps == alone.value_mps
+        assert ("trials on that mu vouch" in got.note) is want
+    batch = LearnedSpeedModels.load().flat_max_speed_many(0.005, np.radians([90.0, 150.0]), 1.0)
+    assert batch.vouched.tolist() == [True, False]
 
 
 def test_out_of_domain_ramps_are_conservative_and_reported(models: LearnedSpeedModels) -> None:

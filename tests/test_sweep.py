@@ -104,7 +104,7 @@ SEED_PROVENANCE = {
     "ramp": "a42e7addd474067b",
     "stopping": "6d1dc7cda95762d0",
     "patch": "09db848dfdd63d45",
-    "arc": "4dec2f01d783aa4f",  # the extended arc grid (the arc-speed table's data)
+    "arc": "4c87901b57f14097",  # the arc grid with ice below the flat grid (the arc table's data)
     "descent": "88f23e3fcf9c9a77",  # descents between the ramp lengths (the fast bands' data)
 }
 

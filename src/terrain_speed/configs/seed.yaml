@@ -36,13 +36,14 @@ patch:  # 5 turns x 3 patch mu x 3 floor mu x 4 sizes x 10 speeds = 1800 trials,
   patch_m: [0.5, 1.0, 2.0, 3.0]
   speed_mps: {start: 0.2, stop: 2.0, step: 0.2}
   delta_m: 4.0
-arc:  # 8 turns x 7 mu x 6 radii x 10 speeds = 3360 trials, delta = 4 m (judged later at smaller deltas)
+arc:  # 8 turns x 9 mu x 6 radii x 10 speeds = 4320 trials, delta = 4 m (judged later at smaller deltas)
   # The turn as an arc of radius_m (0: the flat trial's sharp corner), as paths from a path
   # planner round their corners: the arc-speed table (`labels`, `train`) the planner takes
-  # bends from. The flat grid's mu and turns up to the sharpest random corners; radii from
-  # the smooth courses' 0.5 m to 8 m.
+  # bends from. The flat grid's mu and two below it, where the flat network extrapolates
+  # (the radius-0 rows vouch for turns there), and turns up to the sharpest random corners;
+  # radii from the smooth courses' 0.5 m to 8 m.
   turn_deg: [15, 30, 45, 60, 90, 120, 150, 170]
-  mu: [1.0, 0.5, 0.2, 0.09, 0.05, 0.02, 0.009]
+  mu: [1.0, 0.5, 0.2, 0.09, 0.05, 0.02, 0.009, 0.005, 0.002]
   radius_m: [0.0, 0.5, 1.0, 2.0, 4.0, 8.0]
   speed_mps: {start: 0.2, stop: 2.0, step: 0.2}
   delta_m: 4.0

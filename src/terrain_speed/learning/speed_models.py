@@ -178,18 +178,36 @@ class LearnedSpeedModels:
 
     def flat_max_speed(self, mu: float, turn_rad: float, delta_m: float) -> SpeedPrediction:
         """Returns mean - m*sigma of the flat network's max safe speed (section V-B-2, V-D)."""
+        asked = (mu, abs(turn_rad), delta_m)
         mu, turn, delta_m, scale, floor, notes = flat_clamp(self._flat_box, mu, turn_rad, delta_m)
         mean, std = self._samplers["flat"].mean_std(math.log10(mu), turn, math.log10(delta_m))
         value = (self._flat_lo if floor else mean - self._multiple * std) * scale
-        # Scaled below the slowest speed any trial drove, no trial vouches for the floor.
+        # Scaled below the slowest speed any trial drove, the network vouches for no speed;
+        # the sharp-corner trials on that ice may (`_ice_vouched`).
         vouched = scale == 1.0 or value >= self._flat_lo
+        raw, value = value, min(max(value, self._flat_lo), self._flat_hi)
         if not vouched:
-            notes.append(f"{value:.3f} m/s < slowest trained {self._flat_lo:g}: unvouched")
-        value = min(max(value, self._flat_lo), self._flat_hi)
+            vouched = bool(self._ice_vouched(*asked, np.array([value]))[0])
+            notes.append(
+                f"{raw:.3f} m/s < slowest trained {self._flat_lo:g}: "
+                + ("the sharp-corner trials on that mu vouch for it" if vouched else "unvouched")
+            )
         mean = min(max(mean, self._flat_lo), self._flat_hi)
         if notes:
             return SpeedPrediction(value, mean, std, False, "; ".join(notes), vouched)
         return SpeedPrediction(value, mean, std)
+
+    def _ice_vouched(
+        self, mu: float, turns: np.ndarray | float, delta_m: float, speeds_mps: np.ndarray
+    ) -> np.ndarray:
+        """Returns, per turn, whether the arc sweep's sharp-corner trials (radius 0) around
+        (turn, mu, delta) kept the turn within delta at `speeds_mps` (and every slower tested
+        speed): below the flat network's trained mu they run on ice it was not trained on."""
+        t = np.atleast_1d(np.asarray(turns, dtype=float))
+        if self.arcs is None:
+            return np.zeros(t.shape, dtype=bool)
+        table = self.arcs.max_speed_mps(t, mu, np.zeros(t.shape), delta_m)
+        return np.isfinite(table) & (table > 0.0) & (table >= speeds_mps)
 
     def descent_fast_min_speed(self, length_m: float, angle_rad: float, mu: float) -> float:
         """Returns the lowest speed from which the ramp trials around a descent crossed it at
@@ -234,6 +252,7 @@ class LearnedSpeedModels:
         turns = np.abs(np.asarray(turn_rads, dtype=float).ravel())
         if not np.all(np.isfinite(turns)):
             raise ValueError(f"flat_max_speed_many: turn_rads {turn_rads}: must be finite")
+        asked_mu, turns_asked, asked_delta = mu, turns, delta_m
         mu, _, delta_m, scale, floor_all, _ = flat_clamp(self._flat_box, mu, 0.0, delta_m)
         turn_hi = self._flat_box[1][1]
         sharp = turns > turn_hi * (1 + DOMAIN_TOL)
@@ -245,8 +264,11 @@ class LearnedSpeedModels:
         mean, std = self._samplers["flat"].mean_std_many(feats)
         value = np.where(floor, self._flat_lo, mean - self._multiple * std) * scale
         vouched = np.full(turns.size, scale == 1.0) | (value >= self._flat_lo)
+        clipped = np.clip(value, self._flat_lo, self._flat_hi)
+        if not vouched.all():
+            vouched |= self._ice_vouched(asked_mu, turns_asked, asked_delta, clipped)
         return SpeedPredictions(
-            np.clip(value, self._flat_lo, self._flat_hi),
+            clipped,
             np.clip(mean, self._flat_lo, self._flat_hi),
             std,
             vouched,

@@ -42,7 +42,7 @@ def _print_summary(s: SweepSummary) -> None:
 
 @app.command()
 def sweep(
-    kind: str = typer.Argument(..., help="Which sweep: flat, ramp, stopping or patch."),
+    kind: str = typer.Argument(..., help=f"Which sweep: {', '.join(KINDS)}."),
     out: Path = typer.Option(..., "--out", help="Data directory (DIR/<kind>.parquet)."),
     preset: str | None = typer.Option(
         None, help="Grid preset: seed (the shipped models'), paper (the paper's grids) or quick."

@@ -12,6 +12,7 @@ import ast
 import dataclasses
 import functools
 import hashlib
+import json
 import math
 import os
 from pathlib import Path
@@ -82,6 +83,34 @@ def write_atomic(path: Path, data: bytes | str) -> None:
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
+
+
+def write_sealed_json(path: Path, body: dict[str, Any]) -> Path:
+    """Writes `body` as JSON with the sha256 of its canonical form (`read_sealed_json`)."""
+    write_atomic(path, json.dumps({**body, "sha256": _body_digest(body)}, indent=1) + "\n")
+    return path
+
+
+def read_sealed_json(
+    path: Path, format_version: int, error: type[ProblemError], what: str
+) -> dict[str, Any]:
+    """Returns the body of a file `write_sealed_json` wrote; raises `error` ('file: field:
+    problem') on an unreadable, edited or corrupt file or another format version."""
+    try:
+        raw = json.loads(Path(path).read_text())
+        body = {k: v for k, v in raw.items() if k != "sha256"}
+        if raw.get("sha256") != _body_digest(body):
+            raise error(f"{path}: sha256: checksum mismatch; edited or corrupt")
+        version = body["format_version"]
+    except (json.JSONDecodeError, KeyError, TypeError, AttributeError) as err:
+        raise error(f"{path}: (file): unreadable {what}: {err!r}") from None
+    if version != format_version:
+        raise error(f"{path}: format_version: {version}, this code reads {format_version}")
+    return body
+
+
+def _body_digest(body: dict[str, Any]) -> str:
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
 
 
 def sha256_bytes(data: bytes) -> str:

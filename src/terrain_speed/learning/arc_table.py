@@ -15,8 +15,6 @@ The file is `arc_speeds.json` beside the networks, with its sha256; numpy only.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -25,7 +23,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from terrain_speed.artifacts import ProblemError, write_atomic
+from terrain_speed.artifacts import ProblemError, read_sealed_json, write_sealed_json
 
 ARC_FILE = "arc_speeds.json"
 FORMAT_VERSION = 1
@@ -69,10 +67,6 @@ def _dual_cells(n: int, below_stands: bool, above_stands: bool) -> np.ndarray:
     cells[0] = 0 if below_stands else 2 * n - 1
     cells[-1] = 2 * n - 2 if above_stands else 2 * n - 1
     return cells
-
-
-def _digest(body: dict[str, Any]) -> str:
-    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -207,9 +201,7 @@ class ArcTable:
             "max_safe_speed_mps": self.speed_mps.tolist(),
             "metadata": self.metadata,
         }
-        path = Path(models_dir) / ARC_FILE
-        write_atomic(path, json.dumps({**body, "sha256": _digest(body)}, indent=1) + "\n")
-        return path
+        return write_sealed_json(Path(models_dir) / ARC_FILE, body)
 
 
 def load_arc_table(models_dir: Path) -> ArcTable | None:
@@ -218,17 +210,11 @@ def load_arc_table(models_dir: Path) -> ArcTable | None:
     path = Path(models_dir) / ARC_FILE
     if not path.exists():
         return None
+    body = read_sealed_json(path, FORMAT_VERSION, ArcTableError, "arc-speed table")
     try:
-        raw = json.loads(path.read_text())
-        body = {k: v for k, v in raw.items() if k != "sha256"}
-        if raw.get("sha256") != _digest(body):
-            raise ArcTableError(f"{path}: sha256: checksum mismatch; edited or corrupt")
-        if body["format_version"] != FORMAT_VERSION:
-            raise ArcTableError(f"{path}: format_version: {body['format_version']}, "
-                                f"this code reads {FORMAT_VERSION}")  # fmt: skip
         axes = tuple(np.asarray(body["axes"][c], dtype=float) for c in AXES)
         speed = np.asarray(body["max_safe_speed_mps"], dtype=float)
-    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as err:
+    except (KeyError, TypeError, ValueError) as err:
         raise ArcTableError(f"{path}: (file): unreadable arc-speed table: {err!r}") from None
     if speed.shape != tuple(len(a) for a in axes) or not np.all(np.isfinite(speed)):
         raise ArcTableError(f"{path}: max_safe_speed_mps: shape or values do not fit the axes")

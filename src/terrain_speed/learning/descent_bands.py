@@ -16,8 +16,6 @@ The file is `descent_bands.json` beside the networks, with its sha256; numpy onl
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import math
 from pathlib import Path
 from typing import Any
@@ -25,7 +23,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from terrain_speed.artifacts import ProblemError, write_atomic
+from terrain_speed.artifacts import ProblemError, read_sealed_json, write_sealed_json
 
 DESCENT_FILE = "descent_bands.json"
 FORMAT_VERSION = 1
@@ -35,10 +33,6 @@ HARDER_UP = (True, True, False)  # per axis: whether a larger value is the harde
 
 class DescentBandsError(ProblemError):
     """A descent-band file that is missing a field, corrupt or mismatched."""
-
-
-def _digest(body: dict[str, Any]) -> str:
-    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
 
 
 def _corners(axis: np.ndarray, x: float, harder_up: bool) -> list[int] | None:
@@ -102,9 +96,7 @@ class DescentBands:
             ],
             "metadata": self.metadata,
         }
-        path = Path(models_dir) / DESCENT_FILE
-        write_atomic(path, json.dumps({**body, "sha256": _digest(body)}, indent=1) + "\n")
-        return path
+        return write_sealed_json(Path(models_dir) / DESCENT_FILE, body)
 
 
 def load_descent_bands(models_dir: Path) -> DescentBands | None:
@@ -113,19 +105,12 @@ def load_descent_bands(models_dir: Path) -> DescentBands | None:
     path = Path(models_dir) / DESCENT_FILE
     if not path.exists():
         return None
+    body = read_sealed_json(path, FORMAT_VERSION, DescentBandsError, "descent-band table")
     try:
-        raw = json.loads(path.read_text())
-        body = {k: v for k, v in raw.items() if k != "sha256"}
-        if raw.get("sha256") != _digest(body):
-            raise DescentBandsError(f"{path}: sha256: checksum mismatch; edited or corrupt")
-        if body["format_version"] != FORMAT_VERSION:
-            raise DescentBandsError(f"{path}: format_version: {body['format_version']}, "
-                                    f"this code reads {FORMAT_VERSION}")  # fmt: skip
         axes = tuple(np.asarray(body["axes"][c], dtype=float) for c in AXES)
         values = [math.nan if v is None else float(v) for v in body["fast_min_speed_mps"]]
-        shape = tuple(len(a) for a in axes)
-        fast = np.asarray(values, dtype=float).reshape(shape)
-    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as err:
+        fast = np.asarray(values, dtype=float).reshape(tuple(len(a) for a in axes))
+    except (KeyError, TypeError, ValueError) as err:
         raise DescentBandsError(f"{path}: (file): unreadable descent-band table: {err!r}") from None
     finite = fast[np.isfinite(fast)]
     if np.any(finite <= 0.0):

@@ -102,13 +102,4 @@ def descent_problems(where: str, values: Mapping[str, Any]) -> list[str]:
 
 # The ramp trial on descents only, at lengths between the ramp grid's: the descent fast-band
 # table's data (`learning.descent_bands`), which the ramp networks are not trained on.
-DESCENT = course_kind(
-    "descent",
-    RampTrial,
-    RampGrid,
-    INPUT_COLUMNS,
-    ramp_trial,
-    ranges=(("mu", *MU_RANGE), ("speed_mps", *SPEED_RANGE_MPS)),
-    check=descent_problems,
-    for_models=True,
-)
+DESCENT = dataclasses.replace(RAMP, name="descent", check=descent_problems)

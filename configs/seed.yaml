@@ -56,3 +56,13 @@ descent:  # 4 lengths x 9 descent angles x 5 mu x 20 speeds = 3600 trials: the d
   mu: [0.05, 0.09, 0.2, 0.5, 1.0]
   speed_mps: {start: 0.1, stop: 2.0, step: 0.1}
   delta_m: 1.0
+crawl:  # 8 turns x 3 mu x 3 speeds = 72 trials, delta = 4 m: the crawl table
+  # Sharp corners on the flat grid's lowest mu and the ice below it, at speeds up to the flat
+  # grid's slowest: there the flat network's speed (scaled by sqrt(mu / 0.009)) falls under
+  # 0.2 m/s, where no flat or arc trial drove. Not in the arc grid: a corner taken slower is
+  # cut deeper, and the arc labels' "every slower speed" would then fail at narrow delta.
+  turn_deg: [15, 30, 45, 60, 90, 120, 150, 170]
+  mu: [0.009, 0.005, 0.002]
+  radius_m: [0.0]
+  speed_mps: [0.1, 0.15, 0.2]
+  delta_m: 4.0

@@ -71,6 +71,38 @@ def test_a_climb_whose_minimum_cannot_be_reached_in_the_room_left_is_refused():
             assert planner.halted is not None
 
 
+def test_a_climb_s_run_up_is_judged_on_the_ground_before_it_not_the_ground_past_it():
+    # The climb and all past it on mu 0.1 (friction does not hold the vehicle on it), as
+    # above: a 3 m run-up on mu 0.5 reaches the 1.8 m/s it needs (3.2 m/s), on mu 0.1 not.
+    climb = {"at_m": 3.0, "length_m": 1.0, "angle_rad": 0.09}
+    for run_up_mu, refused in ((0.5, False), (0.1, True)):
+        spec = {"name": "t", "friction": run_up_mu, "deviation_m": 1.0, "walls": False,
+                "paths": [{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb]}],
+                "zones": [{"friction": 0.1, "polygon": [[2.95, -3], [40, -3], [40, 3],
+                                                        [2.95, 3]]}]}  # fmt: skip
+        _, judged = _first_judgement(FastClimbModels(), build_course(parse_course(spec)))
+        assert judged["traversable"] is (not refused), judged["reason"]
+        if refused:
+            assert "from 0.00 m/s the 3.0 m left reach only 1.4" in judged["reason"]
+
+
+def test_the_turns_before_a_climb_are_judged_on_the_ground_the_vehicle_speeds_up_over():
+    # A 90 degree corner 3 m before a climb that needs 1.8 m/s: on mu 0.5 the vehicle leaves
+    # the corner at 1.7 m/s and speeds up past 1.8 m/s by the climb; on ice around the corner
+    # it cannot. Ice further back, before any turn, changes nothing.
+    climb = {"at_m": 20.0, "length_m": 1.0, "angle_rad": 0.09}
+    for zone, refused in (([[0, -3], [10, -3], [10, 3], [0, 3]], False),
+                          ([[14, -3], [20, -3], [20, 2.5], [14, 2.5]], True)):  # fmt: skip
+        spec = {"name": "t", "friction": 0.5, "deviation_m": 1.0, "walls": False,
+                "paths": [{"name": "p", "waypoints": [[0, 0], [17, 0], [17, 20]],
+                           "ramps": [climb]}],
+                "zones": [{"friction": 0.02, "polygon": zone}]}  # fmt: skip
+        _, judged = _first_judgement(FastClimbModels(), build_course(parse_course(spec)))
+        assert judged["traversable"] is (not refused), judged["reason"]
+        if refused:
+            assert "deg turn" in judged["reason"] and "m before it allows" in judged["reason"]
+
+
 def test_a_climb_friction_holds_needs_no_run_up():
     # 0.05 rad on mu 0.1 (tan a <= 0.8 mu): the vehicle can speed up on the slope itself.
     climb = {"at_m": 3.0, "length_m": 1.0, "angle_rad": 0.05}
@@ -137,8 +169,8 @@ def test_a_descent_left_faster_than_the_top_speed_needs_room_before_the_next_ram
 
 def test_a_sliding_descent_before_a_sharp_turn_is_refused():
     # 1 m at -0.3 rad on mu 0.2 is left at sqrt(0.5^2 + 2 g (0.296 - 0.191)) = 1.52 m/s: a
-    # 120 degree turn 1.5 m after it allows 0.7 m/s there (no room to brake); the same descent
-    # with straight ground after it is fine.
+    # 120 degree turn 1.5 m after it allows 0.7 m/s there (no room to brake), whatever the
+    # entry; the same descent with straight ground after it is fine.
     down = {"at_m": 10.0, "length_m": 1.0, "angle_rad": -0.3}
     corner = 10.0 + math.cos(0.3) + 1.5
     turn_back = [corner + 20.0 * math.cos(math.radians(120)), 20.0 * math.sin(math.radians(120))]
@@ -150,7 +182,26 @@ def test_a_sliding_descent_before_a_sharp_turn_is_refused():
         _, judged = _first_judgement(SlowDescentModels(), course)
         assert judged["traversable"] is (not refused), judged["reason"]
         if refused:
-            assert "descent exit needs 1.52 m/s" in judged["reason"]
+            # Entered slower, at the crawl (0.3 m/s), it is still left at 1.46 m/s.
+            assert "descent exit needs 1.46 m/s" in judged["reason"]
+
+
+def test_a_descent_whose_exit_a_turn_after_cannot_take_is_entered_slower():
+    # 1 m at -0.3 rad on mu 0.2 adds 2 g (0.296 - 0.191) = 2.06 m2/s2 whatever the entry.
+    # Entered at its 2.0 m/s cap, it is left at 2.46 m/s; a 90 degree turn 3 m after it
+    # takes that only if entered slower, so the cap is lowered until the exit fits. With
+    # 1.5 m of room not even the crawl's 1.46 m/s exit fits; with 5 m the cap stands.
+    down = {"at_m": 10.0, "length_m": 1.0, "angle_rad": -0.3}
+    for gap_m, cap_mps in ((5.0, 2.0), (3.0, 1.55), (1.5, None)):
+        corner = 10.0 + math.cos(0.3) + gap_m
+        waypoints = [[0, 0], [corner, 0], [corner, 20]]
+        _, judged = _first_judgement(AnalyticModels(), _descent_course(0.2, down, waypoints, 1.0))
+        assert judged["traversable"] is (cap_mps is not None), judged["reason"]
+        if cap_mps is None:
+            assert "(entered at 0.30 m/s)" in judged["reason"]
+            continue
+        assert judged["bound"]["value_mps"] == pytest.approx(cap_mps, abs=0.01)
+        assert ("entry lowered" in judged["bound"]["note"]) is (cap_mps < 2.0)
 
 
 class _FastBandModels(AnalyticModels):

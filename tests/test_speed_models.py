@@ -248,23 +248,44 @@ def test_a_turn_extrapolated_below_the_slowest_trained_speed_is_not_vouched_for(
     assert m.flat_max_speed(0.5, math.radians(175), 2.0).vouched  # in-domain mu: floor stays
 
 
+def _arcs_only() -> LearnedSpeedModels:
+    """Returns the shipped networks and arc table without the crawl table."""
+    shipped = LearnedSpeedModels.load()
+    return LearnedSpeedModels(shipped.networks, shipped.lookahead, arcs=shipped.arcs)
+
+
 def test_the_sharp_corner_trials_on_ice_vouch_for_the_turns_they_kept_within_delta() -> None:
     """Below the trained mu the arc sweep's radius-0 trials (mu 0.002 and 0.005) vouch for
     a turn where every grid corner around it kept the turn within delta at the slowest
-    speed: at mu 0.005 a 90 degree corner within 1 m at 0.2 m/s, not a 150 degree one (the
-    vehicle stalls in the pivot). The speed is the network's either way."""
-    cases = ((0.005, 90.0, 1.0, True), (0.005, 150.0, 1.0, False), (0.003, 90.0, 2.0, True),
-             (0.001, 120.0, 1.0, False))  # fmt: skip
-    for mu, turn_deg, delta_m, want in cases:
-        shipped, bare = LearnedSpeedModels.load(), _networks_only()  # the same noise draws
-        assert shipped.arcs is not None and 0.002 in shipped.arcs.axes[1]
+    flat speed, 0.2 m/s: at mu 0.005 a 90 degree corner within 1 m, not a 150 degree one
+    (the vehicle stalls in the pivot). The speed is the network's floor. Where they do not, the
+    crawl trials vouch for the fastest crawl speed that they kept within delta with every
+    slower one: the 150 degree corner at 0.15 m/s, not a 170 degree one (0.1 m/s stalls)."""
+    cases = (
+        (0.005, 90.0, 1.0, True, None),
+        (0.005, 150.0, 1.0, False, 0.15),
+        (0.005, 170.0, 1.0, False, None),
+        (0.003, 90.0, 2.0, True, None),
+        (0.003, 90.0, 1.0, False, 0.15),
+        (0.001, 120.0, 1.0, False, None),
+    )
+    for mu, turn_deg, delta_m, arc_vouches, crawl_mps in cases:
+        shipped, arcs, bare = LearnedSpeedModels.load(), _arcs_only(), _networks_only()
+        assert shipped.crawls is not None and 0.002 in shipped.crawls.axes[1]
         got = shipped.flat_max_speed(mu, math.radians(turn_deg), delta_m)
+        arc = arcs.flat_max_speed(mu, math.radians(turn_deg), delta_m)
         alone = bare.flat_max_speed(mu, math.radians(turn_deg), delta_m)
-        assert not alone.vouched and got.vouched is want, (mu, turn_deg, got.note)
-        assert got.value_mps == alone.value_mps
-        assert ("trials on that mu vouch" in got.note) is want
-    batch = LearnedSpeedModels.load().flat_max_speed_many(0.005, np.radians([90.0, 150.0]), 1.0)
-    assert batch.vouched.tolist() == [True, False]
+        assert not alone.vouched and arc.vouched is arc_vouches, (mu, turn_deg, arc.note)
+        assert arc.value_mps == alone.value_mps == 0.2  # the network's floor, as it is
+        assert got.vouched is (arc_vouches or crawl_mps is not None), (mu, turn_deg, got.note)
+        want = arc.value_mps if crawl_mps is None else crawl_mps
+        assert got.value_mps == pytest.approx(want), (mu, turn_deg, got.note)
+        assert ("trials on that mu vouch" in got.note) is got.vouched
+    batch = LearnedSpeedModels.load().flat_max_speed_many(
+        0.005, np.radians([90.0, 150.0, 170.0]), 1.0
+    )
+    assert batch.vouched.tolist() == [True, True, False]
+    assert batch.value_mps[1] == pytest.approx(0.15)
 
 
 def test_out_of_domain_ramps_are_conservative_and_reported(models: LearnedSpeedModels) -> None:

@@ -106,6 +106,7 @@ SEED_PROVENANCE = {
     "patch": "09db848dfdd63d45",
     "arc": "4c87901b57f14097",  # the arc grid with ice below the flat grid (the arc table's data)
     "descent": "88f23e3fcf9c9a77",  # descents between the ramp lengths (the fast bands' data)
+    "crawl": "2e3d71a6bc35af2a",  # sharp corners on ice at the crawl (the crawl table's data)
 }
 
 
@@ -119,8 +120,9 @@ def test_seed_provenance_hashes_are_pinned():
 
 
 def test_every_kind_is_registered_once_with_its_own_grid_and_columns():
-    assert KINDS == tuple(TRIAL_KINDS) == ("flat", "ramp", "stopping", "patch", "arc", "descent")
-    assert MODEL_KINDS == ("flat", "ramp", "stopping", "arc", "descent")
+    kinds = ("flat", "ramp", "stopping", "patch", "arc", "descent", "crawl")
+    assert KINDS == tuple(TRIAL_KINDS) == kinds
+    assert MODEL_KINDS == ("flat", "ramp", "stopping", "arc", "descent", "crawl")
     assert PRESETS == ("seed", "paper", "quick")
     for name, kind in TRIAL_KINDS.items():
         assert kind.name == name

@@ -39,16 +39,24 @@ def _reading(t: float, v: float, wheels_mps: float, accel_x: float) -> Observati
     )  # fmt: skip
 
 
-def _drive(est: TractionEstimator, mu: float, slide: bool, seconds: float, noise: float = 0.0):
-    """Feeds `seconds` of a straight speed-up on ground of `mu`: the wheels spin ahead of
-    the body (sliding at mu g) or roll with it (gripping at half of mu g)."""
+def _drive(
+    est: TractionEstimator,
+    mu: float,
+    slide: bool,
+    seconds: float,
+    noise: float = 0.0,
+    surface: int = 0,
+) -> None:
+    """Feeds `seconds` of a straight speed-up on map surface `surface`, ground of `mu`: the
+    wheels spin ahead of the body (sliding at mu g) or roll with it (gripping at half of
+    mu g)."""
     rng = np.random.default_rng(3)
     v = 0.5
     for k in range(round(seconds / DT)):
         a = mu * G if slide else 0.5 * mu * G
         v += a * DT
         wheels = v + 0.5 if slide else v
-        est.update(_reading(k * DT, v, wheels, a + noise * rng.standard_normal()), 0)
+        est.update(_reading(k * DT, v, wheels, a + noise * rng.standard_normal()), surface)
 
 
 def test_a_map_without_contradiction_is_planned_as_told():
@@ -125,6 +133,34 @@ def test_felt_evidence_is_trusted_again_once_the_map_grip_is_proven():
     assert est.belief(0).source == SOURCE_FELT
     _drive(est, 0.6, slide=False, seconds=2.0)  # then grip at 0.3 g: the map's 0.3 holds
     assert est.belief(0).source == SOURCE_MAP
+
+
+def test_grip_shown_on_the_surface_before_is_not_credited_to_the_one_entered():
+    # A floor mapped at 0.0524 on ground of 0.0214, felt; then a grippy ramp (surface 1),
+    # then the floor again: the filter still holds the ramp's 0.5 g for a while, and that is
+    # no grip of the floor, which stays felt.
+    est = TractionEstimator(EstimatorSettings(), [0.0524, 1.0], DT)
+    _drive(est, 0.0214, slide=True, seconds=2.0)
+    assert est.belief(0).source == SOURCE_FELT
+    _drive(est, 1.0, slide=False, seconds=1.0, surface=1)
+    _drive(est, 0.0214, slide=False, seconds=1.0, surface=0)
+    assert est.belief(0).source == SOURCE_FELT
+    assert est.belief(0).bound_mu < 0.0214
+
+
+def test_no_grip_is_proven_while_the_body_pitches():
+    # Onto a ramp's edge the body pitches (0.5 rad/s) while the force read along it is the
+    # slope's normal force, 0.2 g: no grip of an unknown surface, until it has settled.
+    s = EstimatorSettings()
+    est = TractionEstimator(s, [math.nan], DT)
+    for k in range(25):
+        obs = dataclasses.replace(_reading(k * DT, 0.5, 0.5, 0.2 * G), gyro_radps=(0.0, 0.5, 0.0))
+        est.update(obs, 0)
+    assert est.belief(0).source == SOURCE_UNKNOWN
+    level = TractionEstimator(s, [math.nan], DT)  # the same reading on a level body is grip
+    for k in range(25):
+        level.update(_reading(k * DT, 0.5, 0.5, 0.2 * G), 0)
+    assert level.belief(0).source == SOURCE_PROVEN
 
 
 def test_the_belief_map_answers_the_planning_mu_only_on_overridden_surfaces():

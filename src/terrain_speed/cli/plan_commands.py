@@ -300,12 +300,7 @@ def _build_models(out: Path, quick: bool, workers: int) -> SpeedModels:
     from terrain_speed.data.labels import write_labels
     from terrain_speed.data.sweep import MODEL_KINDS, SweepSettings, load_grid, run_sweep
     from terrain_speed.learning.speed_models import LearnedSpeedModels, ModelFileError
-    from terrain_speed.learning.train import (
-        load_labels,
-        train_all,
-        write_arc_table,
-        write_descent_bands,
-    )
+    from terrain_speed.learning.train import load_labels, train_all, write_tables
 
     preset = "quick" if quick else "seed"
     data_dir = out / "data" / preset
@@ -328,8 +323,7 @@ def _build_models(out: Path, quick: bool, workers: int) -> SpeedModels:
         except ModelFileError:
             models = None  # corrupt or partial: retrain
         if models is not None and models.networks["flat"].metadata.get("labels_sha256") == wanted:
-            write_arc_table(labels_dir, models_dir)  # the tables are no training: written anew
-            write_descent_bands(labels_dir, models_dir)
+            write_tables(labels_dir, models_dir)  # the tables are no training: written anew
             print(f"speed models in {models_dir} are trained on these labels: reused")
             return LearnedSpeedModels.load(models_dir)
     t = time.perf_counter()

@@ -33,3 +33,9 @@ descent:  # 1 length x 1 angle x 2 mu x 3 speeds = 6 trials
   mu: [0.09, 1.0]
   speed_mps: [0.5, 1.25, 2.0]
   delta_m: 1.0
+crawl:  # 1 turn x 1 mu x 2 speeds = 2 trials
+  turn_deg: [90]
+  mu: [0.005]
+  radius_m: [0.0]
+  speed_mps: [0.1, 0.2]
+  delta_m: 4.0

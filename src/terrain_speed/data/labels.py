@@ -47,6 +47,7 @@ FLAT_SPEED_MIN_DELTA_M = 0.25
 PAPER_TABLE_I = ((0.2, None, 2.5), (0.04, 0.2, 5.0), (0.009, 0.04, 10.0), (0.0, 0.009, 15.0))
 LOOKAHEAD_ROUND_M = 0.5
 ARC_LABELS = "arc_labels.parquet"
+CRAWL_LABELS = "crawl_labels.parquet"  # the crawl trials', labelled as the arc trials are
 DESCENT_BAND_LABELS = "descent_band_labels.parquet"
 LOOKAHEAD_RULE = (
     "look-ahead of a mu bin = stopping distance from top speed at the bin's lowest mu "
@@ -400,10 +401,11 @@ def write_labels(data_dir: Path, out_dir: Path) -> LabelsWritten:
         path = out_dir / "lookahead.json"
         write_json(path, {**lookahead, **_source_meta(meta, data_dir / "stopping.parquet")})
         files.append(path)
-    if "arc" in present:
-        table, meta = load_sweep(data_dir, "arc")
-        path = out_dir / ARC_LABELS
-        meta_out = {**_source_meta(meta, data_dir / "arc.parquet"), "deltas_m": list(DELTAS_M)}
-        write_table(path, arc_labels(table.to_pylist()), meta_out)
-        files.append(path)
+    for kind, name in (("arc", ARC_LABELS), ("crawl", CRAWL_LABELS)):
+        if (data_dir / f"{kind}.parquet").exists():
+            table, meta = load_sweep(data_dir, kind)
+            path = out_dir / name
+            source = _source_meta(meta, data_dir / f"{kind}.parquet")
+            write_table(path, arc_labels(table.to_pylist()), {**source, "deltas_m": list(DELTAS_M)})
+            files.append(path)
     return LabelsWritten(files, lookahead)

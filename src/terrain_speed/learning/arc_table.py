@@ -9,7 +9,9 @@ corners of the grid cell around it (no interpolation past what a trial drove), a
 Above the highest mu, radius and delta the last row stands (more grip, a wider bend, more
 room are no harder); below the gentlest turn the gentlest row stands.
 
-The file is `arc_speeds.json` beside the networks, with its sha256; numpy only.
+The file is `arc_speeds.json` beside the networks, with its sha256; numpy only. The crawl
+trials' table (`crawl_speeds.json`) is the same table over the speeds up to the slowest flat
+speed, on ice below the flat grid: it vouches for the turns there the flat network cannot.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import pyarrow as pa
 from terrain_speed.artifacts import ProblemError, read_sealed_json, write_sealed_json
 
 ARC_FILE = "arc_speeds.json"
+CRAWL_FILE = "crawl_speeds.json"  # the same table of the crawl trials (`trials.arc.CRAWL`)
 FORMAT_VERSION = 1
 AXES = ("turn_rad", "mu", "radius_m", "delta_m")
 
@@ -193,21 +196,21 @@ class ArcTable:
                 cache[delta_m] = None
         return cache[delta_m]
 
-    def save(self, models_dir: Path) -> Path:
-        """Writes `arc_speeds.json` (with the sha256 of its body) atomically."""
+    def save(self, models_dir: Path, file: str = ARC_FILE) -> Path:
+        """Writes `file` (`arc_speeds.json`; with the sha256 of its body) atomically."""
         body = {
             "format_version": FORMAT_VERSION,
             "axes": {c: a.tolist() for c, a in zip(AXES, self.axes, strict=True)},
             "max_safe_speed_mps": self.speed_mps.tolist(),
             "metadata": self.metadata,
         }
-        return write_sealed_json(Path(models_dir) / ARC_FILE, body)
+        return write_sealed_json(Path(models_dir) / file, body)
 
 
-def load_arc_table(models_dir: Path) -> ArcTable | None:
-    """Returns the table in `models_dir`, None if the set has none; raises ArcTableError on a
-    corrupt, edited or mismatched file."""
-    path = Path(models_dir) / ARC_FILE
+def load_arc_table(models_dir: Path, file: str = ARC_FILE) -> ArcTable | None:
+    """Returns the table `file` in `models_dir`, None if the set has none; raises
+    ArcTableError on a corrupt, edited or mismatched file."""
+    path = Path(models_dir) / file
     if not path.exists():
         return None
     body = read_sealed_json(path, FORMAT_VERSION, ArcTableError, "arc-speed table")

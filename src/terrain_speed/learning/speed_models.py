@@ -46,7 +46,12 @@ from pathlib import Path
 import numpy as np
 
 from terrain_speed.control.speed_interface import SpeedPrediction, SpeedPredictions
-from terrain_speed.learning.arc_table import ArcTable, ArcTableError, load_arc_table
+from terrain_speed.learning.arc_table import (
+    CRAWL_FILE,
+    ArcTable,
+    ArcTableError,
+    load_arc_table,
+)
 from terrain_speed.learning.descent_bands import (
     DescentBands,
     DescentBandsError,
@@ -123,9 +128,11 @@ class LearnedSpeedModels:
         source: str = "",
         arcs: ArcTable | None = None,
         descents: DescentBands | None = None,
+        crawls: ArcTable | None = None,
     ):
         self.settings = settings or UncertaintySettings()
         self.arcs = arcs  # the arc trials' table; None: bends are taken as sharp corners
+        self.crawls = crawls  # the crawl trials' table; None: no turn is vouched under 0.2 m/s
         self.descents = descents  # the descents' fast bands; None: refused descents stay so
         self.networks = dict(networks)
         self.lookahead = lookahead
@@ -164,10 +171,11 @@ class LearnedSpeedModels:
         table = load_lookahead(models_dir / LOOKAHEAD_FILE, expected_sha256=lookahead_sha256)
         try:
             arcs = load_arc_table(models_dir)
+            crawls = load_arc_table(models_dir, CRAWL_FILE)
             descents = load_descent_bands(models_dir)
         except (ArcTableError, DescentBandsError) as err:
             raise ModelFileError(err.problems) from None
-        return cls(networks, table, settings, str(models_dir), arcs, descents)
+        return cls(networks, table, settings, str(models_dir), arcs, descents, crawls)
 
     # --- the SpeedModels protocol ---------------------------------------------------------
 
@@ -183,31 +191,44 @@ class LearnedSpeedModels:
         mean, std = self._samplers["flat"].mean_std(math.log10(mu), turn, math.log10(delta_m))
         value = (self._flat_lo if floor else mean - self._multiple * std) * scale
         # Scaled below the slowest speed any trial drove, the network vouches for no speed;
-        # the sharp-corner trials on that ice may (`_ice_vouched`).
+        # the sharp-corner trials on that ice may (`_ice_speed`).
         vouched = scale == 1.0 or value >= self._flat_lo
         raw, value = value, min(max(value, self._flat_lo), self._flat_hi)
         if not vouched:
-            vouched = bool(self._ice_vouched(*asked, np.array([value]))[0])
+            ice, ok = self._ice_speed(*asked, np.array([value]))
+            vouched, value = bool(ok[0]), float(ice[0])
             notes.append(
                 f"{raw:.3f} m/s < slowest trained {self._flat_lo:g}: "
-                + ("the sharp-corner trials on that mu vouch for it" if vouched else "unvouched")
+                + (
+                    f"the sharp-corner trials on that mu vouch for {value:.2f} m/s"
+                    if vouched
+                    else "unvouched"
+                )
             )
         mean = min(max(mean, self._flat_lo), self._flat_hi)
         if notes:
             return SpeedPrediction(value, mean, std, False, "; ".join(notes), vouched)
         return SpeedPrediction(value, mean, std)
 
-    def _ice_vouched(
+    def _ice_speed(
         self, mu: float, turns: np.ndarray | float, delta_m: float, speeds_mps: np.ndarray
-    ) -> np.ndarray:
-        """Returns, per turn, whether the arc sweep's sharp-corner trials (radius 0) around
-        (turn, mu, delta) kept the turn within delta at `speeds_mps` (and every slower tested
-        speed): below the flat network's trained mu they run on ice it was not trained on."""
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Returns (speed, vouched) per turn below the flat network's trained mu, where the
+        sharp-corner trials ran on ice it was not trained on: the arc table's radius-0 least
+        label over the grid cell around (turn, mu, delta) vouches for `speeds_mps` where it
+        is at least that; else the crawl table's, the fastest crawl speed that it and every
+        slower one kept within delta, vouches for itself where it is slower."""
         t = np.atleast_1d(np.asarray(turns, dtype=float))
-        if self.arcs is None:
-            return np.zeros(t.shape, dtype=bool)
-        table = self.arcs.max_speed_mps(t, mu, np.zeros(t.shape), delta_m)
-        return np.isfinite(table) & (table > 0.0) & (table >= speeds_mps)
+        zeros = np.zeros(t.shape)
+        vouched = np.zeros(t.shape, dtype=bool)
+        if self.arcs is not None:
+            table = self.arcs.max_speed_mps(t, mu, zeros, delta_m)
+            vouched = np.isfinite(table) & (table > 0.0) & (table >= speeds_mps)
+        if self.crawls is None or vouched.all():
+            return speeds_mps, vouched
+        crawl = self.crawls.max_speed_mps(t, mu, zeros, delta_m)
+        slow = ~vouched & np.isfinite(crawl) & (crawl > 0.0)
+        return np.where(slow, np.minimum(speeds_mps, crawl), speeds_mps), vouched | slow
 
     def descent_fast_min_speed(self, length_m: float, angle_rad: float, mu: float) -> float:
         """Returns the lowest speed from which the ramp trials around a descent crossed it at
@@ -266,7 +287,9 @@ class LearnedSpeedModels:
         vouched = np.full(turns.size, scale == 1.0) | (value >= self._flat_lo)
         clipped = np.clip(value, self._flat_lo, self._flat_hi)
         if not vouched.all():
-            vouched |= self._ice_vouched(asked_mu, turns_asked, asked_delta, clipped)
+            ice, ok = self._ice_speed(asked_mu, turns_asked, asked_delta, clipped)
+            clipped = np.where(vouched, clipped, ice)
+            vouched |= ok
         return SpeedPredictions(
             clipped,
             np.clip(mean, self._flat_lo, self._flat_hi),

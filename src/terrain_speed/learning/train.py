@@ -35,9 +35,9 @@ import numpy as np
 import optax
 
 from terrain_speed.artifacts import sha256_file, write_atomic
-from terrain_speed.data.labels import ARC_LABELS, DESCENT_BAND_LABELS
+from terrain_speed.data.labels import ARC_LABELS, CRAWL_LABELS, DESCENT_BAND_LABELS
 from terrain_speed.data.store import read_table
-from terrain_speed.learning.arc_table import ArcTable
+from terrain_speed.learning.arc_table import ARC_FILE, CRAWL_FILE, ArcTable
 from terrain_speed.learning.descent_bands import DescentBands
 from terrain_speed.learning.model_files import (
     FORMAT_VERSION,
@@ -364,8 +364,7 @@ def train_all(
         write_atomic(models_dir / LOOKAHEAD_FILE, src.read_bytes())
     for t in trained.values():
         save_network(models_dir, t.name, t.weights, t.metadata)
-    write_arc_table(labels.directory, models_dir)
-    write_descent_bands(labels.directory, models_dir)
+    write_tables(labels.directory, models_dir)
     return trained
 
 
@@ -391,11 +390,26 @@ def write_descent_bands(labels_dir: Path, models_dir: Path) -> Path | None:
     return DescentBands.from_labels(table, metadata).save(models_dir)
 
 
-def write_arc_table(labels_dir: Path, models_dir: Path) -> Path | None:
+def write_arc_table(
+    labels_dir: Path, models_dir: Path, labels_file: str = ARC_LABELS, file: str = ARC_FILE
+) -> Path | None:
     """Writes the arc-speed table of `labels_dir`'s arc labels into `models_dir` (None: the
-    labels have no arc trials, and the model set takes bends as sharp corners)."""
-    path = Path(labels_dir) / ARC_LABELS
+    labels have no arc trials, and the model set takes bends as sharp corners); with
+    CRAWL_LABELS and CRAWL_FILE, the crawl table (None: turns the flat network cannot vouch
+    for below its trained mu stay refused)."""
+    path = Path(labels_dir) / labels_file
     if not path.exists():
         return None
     table, meta = read_table(path)
-    return ArcTable.from_labels(table, _table_metadata(meta, path)).save(models_dir)
+    return ArcTable.from_labels(table, _table_metadata(meta, path)).save(models_dir, file)
+
+
+def write_tables(labels_dir: Path, models_dir: Path) -> list[Path]:
+    """Writes the model set's tables of trial labels (no training): arc speeds, crawl
+    speeds, descent fast bands; returns those the labels had."""
+    written = (
+        write_arc_table(labels_dir, models_dir),
+        write_arc_table(labels_dir, models_dir, CRAWL_LABELS, CRAWL_FILE),
+        write_descent_bands(labels_dir, models_dir),
+    )
+    return [p for p in written if p is not None]

@@ -65,3 +65,36 @@ def mu_and_horizon(
             break
         mu = mu_ahead
     return mu, decel, horizon
+
+
+def mu_and_decel_over(
+    terrain: PathTerrain, i0: int, i1: int, models: SpeedModels, params: PlannerParams
+) -> tuple[float, float]:
+    """Returns (lowest mu over points i0..i1, a_brake there): the ground a stretch is driven
+    on, such as the approach the vehicle speeds up over before a climb."""
+    lo, hi = sorted((max(0, i0), min(len(terrain.mu) - 1, i1)))
+    mu = float(terrain.mu[lo : hi + 1].min())
+    return mu, braking_decel_mps2(models, params, mu)
+
+
+def mu_and_horizon_behind(
+    terrain: PathTerrain, i: int, models: SpeedModels, params: PlannerParams
+) -> tuple[float, float, float]:
+    """Returns `mu_and_horizon` over the braking horizon that ends at point i: the ground
+    the vehicle comes over to reach i (turns before a climb are driven on it)."""
+    mus, spacing = terrain.mu, terrain.path.spacing_m
+    mu = float(mus[i])
+    decel = horizon = math.nan
+    for _ in range(_BINS):
+        decel = braking_decel_mps2(models, params, mu)
+        if not (math.isfinite(decel) and decel > 0.0):
+            break
+        horizon = max(
+            params.sensing.range_m,
+            params.top_speed_mps**2 / (2.0 * decel) + params.envelope_reach_m,
+        )
+        mu_behind = float(mus[max(0, i - int(horizon / spacing)) : i + 1].min())
+        if mu_behind >= mu:
+            break
+        mu = mu_behind
+    return mu, decel, horizon

@@ -13,10 +13,12 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numpy as np
+
 from terrain_speed.control.controller import Observation
 from terrain_speed.control.speed_interface import SpeedModels
 from terrain_speed.planning.envelope import GRAVITY_MPS2
-from terrain_speed.planning.horizon import mu_and_horizon
+from terrain_speed.planning.horizon import mu_and_decel_over
 from terrain_speed.planning.ramps import RampJudge
 from terrain_speed.planning.reaction import Reach, ReactionRule
 from terrain_speed.planning.settings import PlannerParams
@@ -185,7 +187,8 @@ class RampWatch:
         ):
             self._short.pop(key, None)
             return ""
-        mu, decel, _ = mu_and_horizon(terrain, i, float(terrain.mu[i]), self.models, p)
+        i_ramp = int(np.searchsorted(terrain.path.s_m, ramp.s_start_m))
+        mu, decel = mu_and_decel_over(terrain, i, i_ramp - 1, self.models, p)  # the approach
         accel = min(decel, p.traction.accel_share * mu * GRAVITY_MPS2)
         reach = math.sqrt(max(speed_mps, 0.0) ** 2 + 2.0 * max(accel, 0.0) * ahead)
         if reach >= lo_mps or not math.isfinite(reach):

@@ -20,8 +20,12 @@ import numpy as np
 
 from terrain_speed.control.speed_interface import SpeedModels, SpeedPrediction, statically_holdable
 from terrain_speed.planning.corner_friction import MU_TOL
-from terrain_speed.planning.envelope import GRAVITY_MPS2, braking_envelope
-from terrain_speed.planning.horizon import mu_and_horizon
+from terrain_speed.planning.envelope import GRAVITY_MPS2, braking_envelope, braking_work
+from terrain_speed.planning.horizon import (
+    mu_and_decel_over,
+    mu_and_horizon,
+    mu_and_horizon_behind,
+)
 from terrain_speed.planning.settings import PlannerParams
 from terrain_speed.planning.terrain import PathTerrain, RampAhead
 from terrain_speed.planning.trace import DecisionTrace
@@ -53,6 +57,9 @@ def climb_energy_speed_mps(angle_rad: float, mu: float, length_m: float, factor:
     covers what traction cannot lift up the slope (0 where friction holds the vehicle)."""
     deficit = GRAVITY_MPS2 * (math.sin(angle_rad) - mu * math.cos(angle_rad))
     return math.sqrt(factor * 2.0 * deficit * length_m) if deficit > 0.0 else 0.0
+
+
+_ENTRY_BISECTIONS = 12  # a descent's slower entry to within 2 m/s / 4096
 
 
 def _finite(*values: float) -> bool:
@@ -152,9 +159,28 @@ class RampJudge:
             reason = self.reach_conflict(k, ramp, lo, s_m, speed_mps)
         if not reason and lo > 0.0:
             reason = self.climb_conflict(k, ramp, lo)
-        if not reason and ramp.angle_rad < 0:
-            reason = self.descent_conflict(k, ramp, hi)
+        if not reason and ramp.angle_rad < 0 and self.descent_conflict(k, ramp, hi):
+            bound, reason = self._slower_entry(k, ramp, bound, p.ramps.entry_crawl_mps, hi)
         return RampJudgement(prob, not reason, bound, upper, reason)
+
+    def _slower_entry(
+        self, k: int, ramp: RampAhead, cap: SpeedPrediction, lo_mps: float, hi_mps: float
+    ) -> tuple[SpeedPrediction, str]:
+        """Returns (`cap` lowered to the fastest entry in [lo_mps, hi_mps] whose exit the
+        turns, grip and ramps after the descent allow, "") or (`cap`, why even lo_mps does
+        not fit). A descent friction cannot brake on is left faster than it is entered;
+        entered slower, it is left slower, and the downhill labels vouch for every speed
+        under the cap (not so a fast band: below it the trials flip)."""
+        why = self.descent_conflict(k, ramp, lo_mps)
+        if why:
+            return cap, f"{why} (entered at {lo_mps:.2f} m/s)"
+        fits, fails = lo_mps, hi_mps
+        for _ in range(_ENTRY_BISECTIONS):
+            mid = 0.5 * (fits + fails)
+            fits, fails = (fits, mid) if self.descent_conflict(k, ramp, mid) else (mid, fails)
+        note = f"entry lowered to {fits:.2f} m/s: its exit must fit what follows"
+        note = f"{cap.note}; {note}" if cap.note else note
+        return dataclasses.replace(cap, value_mps=fits, note=note), ""
 
     def fast_descent(
         self, k: int, ramp: RampAhead, s_m: float, speed_mps: float, refused: RampJudgement
@@ -209,8 +235,9 @@ class RampJudge:
             return ""  # friction holds the vehicle on it: it can speed up on the slope itself
         p = self.params
         terrain = self.terrains[k]
-        i = min(len(terrain.path) - 1, int(np.searchsorted(terrain.path.s_m, s_m)))
-        mu, decel, _ = mu_and_horizon(terrain, i, float(terrain.mu[i]), self.models, p)
+        i, i_ramp = np.searchsorted(terrain.path.s_m, [s_m, ramp.s_start_m])
+        # The vehicle speeds up over the approach, not over the ground past the ramp.
+        mu, decel = mu_and_decel_over(terrain, int(i), int(i_ramp) - 1, self.models, p)
         if not (_finite(mu, decel) and decel > 0.0):
             return "acceleration to the climb not finite"
         room = max(ramp.s_start_m - s_m - p.envelope_reach_m, 0.0)
@@ -302,9 +329,10 @@ class RampJudge:
         self, terrain: PathTerrain, i: int, heading: float, lo_mps: float, side: str, what: str
     ) -> str:
         """Returns why the turns on one side of point i clash with lo_mps, or ""."""
+        if side != "after":
+            return self._before_conflict(terrain, i, heading, lo_mps, what)
         p = self.params
         path = terrain.path
-        n = len(path)
         mu, decel, horizon = mu_and_horizon(terrain, i, float(terrain.mu[i]), self.models, p)
         cached = self.speeds.curve(mu) if _finite(mu, decel) and decel > 0.0 else None
         if cached is None:
@@ -312,13 +340,8 @@ class RampJudge:
         grid, curve = cached.grid_rad, cached.speed_mps
         # Above the top speed (a descent's exit) braking back to a turn takes longer.
         horizon = max(horizon, lo_mps**2 / (2.0 * decel) + p.envelope_reach_m)
-        j = int(horizon / path.spacing_m)
-        idx = (
-            np.arange(i, min(n, i + 1 + j)) if side == "after" else np.arange(max(0, i - j), i + 1)
-        )
-        theta = np.abs(
-            np.remainder(path.heading_rad[idx] - heading + math.pi, 2.0 * math.pi) - math.pi
-        )
+        idx = np.arange(i, min(len(path), i + 1 + int(horizon / path.spacing_m)))
+        theta = _turn_from(path.heading_rad[idx], heading)
         # Only turns count: on a straight the climb's minimum overrides the flat speed (the
         # speed decision block), and straights allow the top speed.
         turning = theta >= p.alignment.eps_rad
@@ -326,13 +349,58 @@ class RampJudge:
             return ""
         theta = theta[turning]
         curve = np.where(grid < p.alignment.eps_rad, p.top_speed_mps, curve)
-        room = np.abs(path.s_m[idx[turning]] - path.s_m[i])
+        room = path.s_m[idx[turning]] - path.s_m[i]
         allowed, kb = braking_envelope(
             np.interp(theta, grid, curve), room, decel, p.envelope_reach_m
         )
-        if allowed < lo_mps:
-            return (
-                f"{what} needs {lo_mps:.2f} m/s but a {math.degrees(theta[kb]):.0f} deg "
-                f"turn {room[kb]:.1f} m {side} it allows {allowed:.2f} m/s there"
-            )
+        return _turn_clash(what, lo_mps, allowed, theta[kb], room[kb], side)
+
+    def _before_conflict(
+        self, terrain: PathTerrain, i: int, heading: float, lo_mps: float, what: str
+    ) -> str:
+        """Returns why the turns before point i (a ramp's start) clash with lo_mps, or "":
+        from each turn the vehicle speeds up over the ground between it and the ramp, so the
+        turn is judged on the lowest mu of that stretch and the speed-up on each point's own
+        deceleration (not on ice the horizon behind holds further back)."""
+        p = self.params
+        path = terrain.path
+        mu, decel, horizon = mu_and_horizon_behind(terrain, max(0, i - 1), self.models, p)
+        if not (_finite(mu, decel) and decel > 0.0):
+            return f"turn speeds around the {what} not finite"
+        idx = np.arange(i - 1, max(0, i - 1 - int(horizon / path.spacing_m)) - 1, -1)
+        theta = _turn_from(path.heading_rad[idx], heading)
+        turning = theta >= p.alignment.eps_rad
+        if not turning.any():
+            return ""
+        room = path.s_m[i] - path.s_m[idx]
+        ground = np.minimum.accumulate(terrain.mu[idx])  # from each point on to the ramp
+        speed = np.full(idx.size, np.inf)
+        for m in np.unique(ground[turning]).tolist():
+            cached = self.speeds.curve(m)
+            if cached is None:
+                return f"turn speeds around the {what} not finite"
+            grid = cached.grid_rad
+            curve = np.where(grid < p.alignment.eps_rad, p.top_speed_mps, cached.speed_mps)
+            at = turning & (ground == m)
+            speed[at] = np.interp(theta[at], grid, curve)
+        work = braking_work(room, terrain.decel_mps2[idx], p.envelope_reach_m)
+        allowed_sq = np.where(turning, speed * speed + 2.0 * work, np.inf)
+        kb = int(np.argmin(allowed_sq))
+        return _turn_clash(what, lo_mps, math.sqrt(allowed_sq[kb]), theta[kb], room[kb], "before")
+
+
+def _turn_from(heading_rad: np.ndarray, heading: float) -> np.ndarray:
+    """Returns each heading's turn away from `heading`, in [0, pi]."""
+    return np.abs(np.remainder(heading_rad - heading + math.pi, 2.0 * math.pi) - math.pi)
+
+
+def _turn_clash(
+    what: str, lo_mps: float, allowed_mps: float, theta: float, room_m: float, side: str
+) -> str:
+    """Returns why a turn that allows `allowed_mps` at the ramp clashes with lo_mps, or ""."""
+    if allowed_mps >= lo_mps:
         return ""
+    return (
+        f"{what} needs {lo_mps:.2f} m/s but a {math.degrees(theta):.0f} deg "
+        f"turn {room_m:.1f} m {side} it allows {allowed_mps:.2f} m/s there"
+    )

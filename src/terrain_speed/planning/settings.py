@@ -250,6 +250,10 @@ class EstimatorSettings(_Group):
     grip_noise_mps2: float = setting(0.15, lo=0.0)
     """... after this much of the filtered force is taken off as noise (the contact
     chatter left after the filter: the whole force on ice is 0.09 m/s2)."""
+    tilt_rate_radps: float = setting(0.1, lo=0.0, lo_open=True)
+    """While the body pitches or rolls faster than this (filtered), its frame is not the
+    contact plane's and the force read includes normal force (a ramp's edge: 0.3-0.8
+    rad/s; on level ground 99 % of readings stay under 0.09): no grip is proven on it."""
     sample_std_share: float = setting(0.1, lo=0.0)
     """The estimate's standard error is at least this share of it (the contact model's own
     spread at the limit: filtered, the force reads 0.85-1.0 mu while sliding)."""

@@ -3,8 +3,10 @@
 The accelerometer reads specific force, the contact forces per unit mass, so gravity, and
 with it the slope, drops out of what it says about the tyres: the friction they use is
 u = |f_xy| / f_z. Low-passed over `filter_s`, u bounds mu from below wherever they grip
-(mu >= u / `grip_margin`). Where they slide (the encoders' surface speed leaves the body's
-speed by `slip_mps` plus `slip_ratio` of it, both sides turning alike) they are at their
+(mu >= u / `grip_margin`; less what the filter still holds from another surface, or from
+a body pitching or rolling over `tilt_rate_radps`, whose frame is not the contact plane's).
+Where they slide (the encoders' surface speed leaves the body's speed by `slip_mps` plus
+`slip_ratio` of it, both sides turning alike) they are at their
 limit and the force along the slip is mu times the normal force. Per surface the estimator
 keeps that ratio over the sliding ticks (faded sums of both raw forces, with the residuals
 for its standard error: MuJoCo's contact chatter puts up to +-3 m/s2 on single samples, which
@@ -122,6 +124,11 @@ class TractionEstimator:
         self.used_mu = 0.0  # the filtered friction in use (for the trace)
         self.sliding = False
         self._yaw = [0.0, 0.0]  # the gyro's yaw rate and the commanded one, low-passed
+        self._tilt = [0.0, 0.0]  # the gyro's roll and pitch rates, low-passed
+        # What the filtered force still holds of readings that prove no grip here (another
+        # surface, a tilting body): its |f_xy| then, times (1 - alpha) per tick since.
+        self._surface = -1
+        self._carried_mps2 = 0.0
 
     def update(self, obs: Observation, surface: int) -> None:
         """Takes one tick's readings with the vehicle on map surface `surface`."""
@@ -134,7 +141,15 @@ class TractionEstimator:
         yaw = self._yaw
         yaw[0] += self._alpha * (obs.gyro_radps[2] - yaw[0])
         yaw[1] += self._alpha * (obs.cmd_yaw_rate_radps - yaw[1])
+        tilt = self._tilt
+        tilt[0] += self._alpha * (obs.gyro_radps[0] - tilt[0])
+        tilt[1] += self._alpha * (obs.gyro_radps[1] - tilt[1])
+        tilting = max(abs(tilt[0]), abs(tilt[1])) > s.tilt_rate_radps
+        self._carried_mps2 *= 1.0 - self._alpha
         along, across, normal = self._forces(ax, ay, az)
+        if surface != self._surface or tilting:
+            self._surface = surface
+            self._carried_mps2 = max(self._carried_mps2, math.hypot(along, across))
         keep = math.exp(-abs(obs.speed_mps) * self._dt_s / s.forget_m)
         for ev in self._evidence:
             ev.fade(keep)
@@ -156,7 +171,9 @@ class TractionEstimator:
             size = math.hypot(along, across)
             ev.add(self._alpha, (ax * along + ay * across) / size if size > 0.0 else 0.0, az)
         else:
-            proven = max(0.0, math.hypot(along, across) - s.grip_noise_mps2) / normal
+            # The filter's memory of the surface before is no grip of this one.
+            used = math.hypot(along, across) - self._carried_mps2
+            proven = max(0.0, used - s.grip_noise_mps2) / normal
             ev.grip_mu = max(ev.grip_mu, proven / s.grip_margin)
         self._judge_map(ev, self.map_mus[surface])
 

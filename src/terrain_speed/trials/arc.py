@@ -82,3 +82,11 @@ ARC = course_kind(
     ),
     for_models=True,  # the arc-speed table (`learning.arc_table`)
 )
+
+
+# The arc trial at the crawl: sharp corners on ice below the flat grid's mu, at speeds up to
+# its slowest, where the flat network's speed scales under it (`learning.arc_table`'s crawl
+# table). Its own sweep, so that its slower speeds do not enter the arc labels: a corner
+# taken slower is cut deeper (pure pursuit turns inside it), so "every slower speed held"
+# would fail at narrow delta for speeds no bend is taken at.
+CRAWL = dataclasses.replace(ARC, name="crawl")

@@ -40,10 +40,16 @@ def mu_and_lookahead(terrain: PathTerrain, i: int, models: SpeedModels) -> tuple
 
 
 def mu_and_horizon(
-    terrain: PathTerrain, i: int, mu: float, models: SpeedModels, params: PlannerParams
+    terrain: PathTerrain,
+    i: int,
+    mu: float,
+    models: SpeedModels,
+    params: PlannerParams,
+    behind: bool = False,
 ) -> tuple[float, float, float]:
     """Returns (lowest mu within the braking horizon from point i, a_brake there, the
-    horizon), starting from `mu`.
+    horizon), starting from `mu`; with `behind`, over the horizon that ends at point i (the
+    ground the vehicle comes over to reach it).
 
     The horizon is the distance to stop from top speed at a_brake plus the envelope's reach
     (or the sensing range, if longer).
@@ -59,11 +65,12 @@ def mu_and_horizon(
             params.sensing.range_m,
             params.top_speed_mps**2 / (2.0 * decel) + params.envelope_reach_m,
         )
-        j = min(len(mus), i + 1 + int(horizon / spacing))
-        mu_ahead = float(mus[i:j].min())
-        if mu_ahead >= mu:
+        n = int(horizon / spacing)
+        window = mus[max(0, i - n) : i + 1] if behind else mus[i : min(len(mus), i + 1 + n)]
+        mu_window = float(window.min())
+        if mu_window >= mu:
             break
-        mu = mu_ahead
+        mu = mu_window
     return mu, decel, horizon
 
 
@@ -75,26 +82,3 @@ def mu_and_decel_over(
     lo, hi = sorted((max(0, i0), min(len(terrain.mu) - 1, i1)))
     mu = float(terrain.mu[lo : hi + 1].min())
     return mu, braking_decel_mps2(models, params, mu)
-
-
-def mu_and_horizon_behind(
-    terrain: PathTerrain, i: int, models: SpeedModels, params: PlannerParams
-) -> tuple[float, float, float]:
-    """Returns `mu_and_horizon` over the braking horizon that ends at point i: the ground
-    the vehicle comes over to reach i (turns before a climb are driven on it)."""
-    mus, spacing = terrain.mu, terrain.path.spacing_m
-    mu = float(mus[i])
-    decel = horizon = math.nan
-    for _ in range(_BINS):
-        decel = braking_decel_mps2(models, params, mu)
-        if not (math.isfinite(decel) and decel > 0.0):
-            break
-        horizon = max(
-            params.sensing.range_m,
-            params.top_speed_mps**2 / (2.0 * decel) + params.envelope_reach_m,
-        )
-        mu_behind = float(mus[max(0, i - int(horizon / spacing)) : i + 1].min())
-        if mu_behind >= mu:
-            break
-        mu = mu_behind
-    return mu, decel, horizon

@@ -21,11 +21,7 @@ import numpy as np
 from terrain_speed.control.speed_interface import SpeedModels, SpeedPrediction, statically_holdable
 from terrain_speed.planning.corner_friction import MU_TOL
 from terrain_speed.planning.envelope import GRAVITY_MPS2, braking_envelope, braking_work
-from terrain_speed.planning.horizon import (
-    mu_and_decel_over,
-    mu_and_horizon,
-    mu_and_horizon_behind,
-)
+from terrain_speed.planning.horizon import mu_and_decel_over, mu_and_horizon
 from terrain_speed.planning.settings import PlannerParams
 from terrain_speed.planning.terrain import PathTerrain, RampAhead
 from terrain_speed.planning.trace import DecisionTrace
@@ -364,7 +360,8 @@ class RampJudge:
         deceleration (not on ice the horizon behind holds further back)."""
         p = self.params
         path = terrain.path
-        mu, decel, horizon = mu_and_horizon_behind(terrain, max(0, i - 1), self.models, p)
+        j = max(0, i - 1)
+        mu, decel, horizon = mu_and_horizon(terrain, j, float(terrain.mu[j]), self.models, p, True)
         if not (_finite(mu, decel) and decel > 0.0):
             return f"turn speeds around the {what} not finite"
         idx = np.arange(i - 1, max(0, i - 1 - int(horizon / path.spacing_m)) - 1, -1)

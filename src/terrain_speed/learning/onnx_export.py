@@ -23,7 +23,8 @@ from onnx import TensorProto, helper, numpy_helper
 
 from terrain_speed import __version__
 from terrain_speed.artifacts import ProblemError, sha256_bytes, write_atomic
-from terrain_speed.learning.arc_table import ARC_FILE
+from terrain_speed.learning.arc_table import ARC_FILE, CRAWL_FILE
+from terrain_speed.learning.descent_bands import DESCENT_FILE
 from terrain_speed.learning.model_files import LOOKAHEAD_FILE, NETWORK_DOMAIN_KEYS
 from terrain_speed.learning.network import Network
 from terrain_speed.learning.network_specs import SPECS
@@ -38,7 +39,8 @@ NOISE = "noise"  # (K, d) standard normal draws, scaled by the trained noise std
 SAMPLE_MEAN = "sample_mean"  # (N,) mean of the K noisy outputs, not clipped (section V-D)
 SAMPLE_STD = "sample_std"  # (N,) their sample std (ddof=1)
 OUTPUT_UNITS = {"speed": "m/s", "probability": "1"}
-TABLE_FILES = (LOOKAHEAD_FILE, ARC_FILE)  # not networks: copied beside the graphs
+# Not networks: copied beside the graphs (the optional ones where the set has them).
+TABLE_FILES = (LOOKAHEAD_FILE, ARC_FILE, CRAWL_FILE, DESCENT_FILE)
 MANIFEST = "manifest.json"
 BATCH = "batch"
 SAMPLES = "samples"

@@ -99,6 +99,32 @@ class UncertaintySettings:
             raise ValueError(f"std_multiple: {self.std_multiple} must be finite and >= 0")
 
 
+def ice_speed(
+    arcs: ArcTable | None,
+    crawls: ArcTable | None,
+    mu: float,
+    turns: np.ndarray | float,
+    delta_m: float,
+    speeds_mps: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Returns (speed, vouched) per turn below the flat network's trained mu, where the
+    sharp-corner trials ran on ice it was not trained on: the arc table's radius-0 least
+    label over the grid cell around (turn, mu, delta) vouches for `speeds_mps` where it is
+    at least that; else the crawl table's, the fastest crawl speed that it and every slower
+    one kept within delta, vouches for itself where it is slower."""
+    t = np.atleast_1d(np.asarray(turns, dtype=float))
+    zeros = np.zeros(t.shape)
+    vouched = np.zeros(t.shape, dtype=bool)
+    if arcs is not None:
+        table = arcs.max_speed_mps(t, mu, zeros, delta_m)
+        vouched = np.isfinite(table) & (table > 0.0) & (table >= speeds_mps)
+    if crawls is None or vouched.all():
+        return speeds_mps, vouched
+    crawl = crawls.max_speed_mps(t, mu, zeros, delta_m)
+    slow = ~vouched & np.isfinite(crawl) & (crawl > 0.0)
+    return np.where(slow, np.minimum(speeds_mps, crawl), speeds_mps), vouched | slow
+
+
 class LearnedSpeedModels:
     """The six networks and the look-ahead table behind the `SpeedModels` protocol.
 
@@ -191,11 +217,11 @@ class LearnedSpeedModels:
         mean, std = self._samplers["flat"].mean_std(math.log10(mu), turn, math.log10(delta_m))
         value = (self._flat_lo if floor else mean - self._multiple * std) * scale
         # Scaled below the slowest speed any trial drove, the network vouches for no speed;
-        # the sharp-corner trials on that ice may (`_ice_speed`).
+        # the sharp-corner trials on that ice may (`ice_speed`).
         vouched = scale == 1.0 or value >= self._flat_lo
         raw, value = value, min(max(value, self._flat_lo), self._flat_hi)
         if not vouched:
-            ice, ok = self._ice_speed(*asked, np.array([value]))
+            ice, ok = ice_speed(self.arcs, self.crawls, *asked, np.array([value]))
             vouched, value = bool(ok[0]), float(ice[0])
             notes.append(
                 f"{raw:.3f} m/s < slowest trained {self._flat_lo:g}: "
@@ -209,26 +235,6 @@ class LearnedSpeedModels:
         if notes:
             return SpeedPrediction(value, mean, std, False, "; ".join(notes), vouched)
         return SpeedPrediction(value, mean, std)
-
-    def _ice_speed(
-        self, mu: float, turns: np.ndarray | float, delta_m: float, speeds_mps: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Returns (speed, vouched) per turn below the flat network's trained mu, where the
-        sharp-corner trials ran on ice it was not trained on: the arc table's radius-0 least
-        label over the grid cell around (turn, mu, delta) vouches for `speeds_mps` where it
-        is at least that; else the crawl table's, the fastest crawl speed that it and every
-        slower one kept within delta, vouches for itself where it is slower."""
-        t = np.atleast_1d(np.asarray(turns, dtype=float))
-        zeros = np.zeros(t.shape)
-        vouched = np.zeros(t.shape, dtype=bool)
-        if self.arcs is not None:
-            table = self.arcs.max_speed_mps(t, mu, zeros, delta_m)
-            vouched = np.isfinite(table) & (table > 0.0) & (table >= speeds_mps)
-        if self.crawls is None or vouched.all():
-            return speeds_mps, vouched
-        crawl = self.crawls.max_speed_mps(t, mu, zeros, delta_m)
-        slow = ~vouched & np.isfinite(crawl) & (crawl > 0.0)
-        return np.where(slow, np.minimum(speeds_mps, crawl), speeds_mps), vouched | slow
 
     def descent_fast_min_speed(self, length_m: float, angle_rad: float, mu: float) -> float:
         """Returns the lowest speed from which the ramp trials around a descent crossed it at
@@ -287,7 +293,7 @@ class LearnedSpeedModels:
         vouched = np.full(turns.size, scale == 1.0) | (value >= self._flat_lo)
         clipped = np.clip(value, self._flat_lo, self._flat_hi)
         if not vouched.all():
-            ice, ok = self._ice_speed(asked_mu, turns_asked, asked_delta, clipped)
+            ice, ok = ice_speed(self.arcs, self.crawls, asked_mu, turns_asked, asked_delta, clipped)
             clipped = np.where(vouched, clipped, ice)
             vouched |= ok
         return SpeedPredictions(

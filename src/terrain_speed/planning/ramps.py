@@ -20,8 +20,9 @@ import numpy as np
 
 from terrain_speed.control.speed_interface import SpeedModels, SpeedPrediction, statically_holdable
 from terrain_speed.planning.corner_friction import MU_TOL
-from terrain_speed.planning.envelope import GRAVITY_MPS2, braking_envelope, braking_work
+from terrain_speed.planning.envelope import GRAVITY_MPS2
 from terrain_speed.planning.horizon import mu_and_decel_over, mu_and_horizon
+from terrain_speed.planning.ramp_turns import turns_after_clash, turns_before_clash
 from terrain_speed.planning.settings import PlannerParams
 from terrain_speed.planning.terrain import PathTerrain, RampAhead
 from terrain_speed.planning.trace import DecisionTrace
@@ -314,90 +315,9 @@ class RampJudge:
             if side == "after":
                 exit_s = ramp.s_end_m + self.params.ramps.exit_margin_m
                 i = min(n - 1, int(np.searchsorted(path.s_m, exit_s)))
+                why = turns_after_clash(terrain, i, heading, lo_mps, what, self.speeds)
             else:
-                i = i0
-            why = self._side_conflict(terrain, i, heading, lo_mps, side, what)
+                why = turns_before_clash(terrain, i0, heading, lo_mps, what, self.speeds)
             if why:
                 return why
         return ""
-
-    def _side_conflict(
-        self, terrain: PathTerrain, i: int, heading: float, lo_mps: float, side: str, what: str
-    ) -> str:
-        """Returns why the turns on one side of point i clash with lo_mps, or ""."""
-        if side != "after":
-            return self._before_conflict(terrain, i, heading, lo_mps, what)
-        p = self.params
-        path = terrain.path
-        mu, decel, horizon = mu_and_horizon(terrain, i, float(terrain.mu[i]), self.models, p)
-        cached = self.speeds.curve(mu) if _finite(mu, decel) and decel > 0.0 else None
-        if cached is None:
-            return f"turn speeds around the {what} not finite"
-        grid, curve = cached.grid_rad, cached.speed_mps
-        # Above the top speed (a descent's exit) braking back to a turn takes longer.
-        horizon = max(horizon, lo_mps**2 / (2.0 * decel) + p.envelope_reach_m)
-        idx = np.arange(i, min(len(path), i + 1 + int(horizon / path.spacing_m)))
-        theta = _turn_from(path.heading_rad[idx], heading)
-        # Only turns count: on a straight the climb's minimum overrides the flat speed (the
-        # speed decision block), and straights allow the top speed.
-        turning = theta >= p.alignment.eps_rad
-        if not turning.any():
-            return ""
-        theta = theta[turning]
-        curve = np.where(grid < p.alignment.eps_rad, p.top_speed_mps, curve)
-        room = path.s_m[idx[turning]] - path.s_m[i]
-        allowed, kb = braking_envelope(
-            np.interp(theta, grid, curve), room, decel, p.envelope_reach_m
-        )
-        return _turn_clash(what, lo_mps, allowed, theta[kb], room[kb], side)
-
-    def _before_conflict(
-        self, terrain: PathTerrain, i: int, heading: float, lo_mps: float, what: str
-    ) -> str:
-        """Returns why the turns before point i (a ramp's start) clash with lo_mps, or "":
-        from each turn the vehicle speeds up over the ground between it and the ramp, so the
-        turn is judged on the lowest mu of that stretch and the speed-up on each point's own
-        deceleration (not on ice the horizon behind holds further back)."""
-        p = self.params
-        path = terrain.path
-        j = max(0, i - 1)
-        mu, decel, horizon = mu_and_horizon(terrain, j, float(terrain.mu[j]), self.models, p, True)
-        if not (_finite(mu, decel) and decel > 0.0):
-            return f"turn speeds around the {what} not finite"
-        idx = np.arange(i - 1, max(0, i - 1 - int(horizon / path.spacing_m)) - 1, -1)
-        theta = _turn_from(path.heading_rad[idx], heading)
-        turning = theta >= p.alignment.eps_rad
-        if not turning.any():
-            return ""
-        room = path.s_m[i] - path.s_m[idx]
-        ground = np.minimum.accumulate(terrain.mu[idx])  # from each point on to the ramp
-        speed = np.full(idx.size, np.inf)
-        for m in np.unique(ground[turning]).tolist():
-            cached = self.speeds.curve(m)
-            if cached is None:
-                return f"turn speeds around the {what} not finite"
-            grid = cached.grid_rad
-            curve = np.where(grid < p.alignment.eps_rad, p.top_speed_mps, cached.speed_mps)
-            at = turning & (ground == m)
-            speed[at] = np.interp(theta[at], grid, curve)
-        work = braking_work(room, terrain.decel_mps2[idx], p.envelope_reach_m)
-        allowed_sq = np.where(turning, speed * speed + 2.0 * work, np.inf)
-        kb = int(np.argmin(allowed_sq))
-        return _turn_clash(what, lo_mps, math.sqrt(allowed_sq[kb]), theta[kb], room[kb], "before")
-
-
-def _turn_from(heading_rad: np.ndarray, heading: float) -> np.ndarray:
-    """Returns each heading's turn away from `heading`, in [0, pi]."""
-    return np.abs(np.remainder(heading_rad - heading + math.pi, 2.0 * math.pi) - math.pi)
-
-
-def _turn_clash(
-    what: str, lo_mps: float, allowed_mps: float, theta: float, room_m: float, side: str
-) -> str:
-    """Returns why a turn that allows `allowed_mps` at the ramp clashes with lo_mps, or ""."""
-    if allowed_mps >= lo_mps:
-        return ""
-    return (
-        f"{what} needs {lo_mps:.2f} m/s but a {math.degrees(theta):.0f} deg "
-        f"turn {room_m:.1f} m {side} it allows {allowed_mps:.2f} m/s there"
-    )

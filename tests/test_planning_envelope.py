@@ -131,17 +131,20 @@ def test_arc_speed_takes_an_arc_at_the_arc_tables_speed_and_nothing_else(
         assert commands[1] == pytest.approx(commands[0])
 
 
-def test_brakes_so_it_could_stop_at_the_goal():
-    params = PlannerParams()
+@pytest.mark.parametrize("room", ["goal", "corridor"])
+def test_brakes_so_it_could_stop_by_the_goal(room: str):
+    # On mu 0.01 1 m before the goal: "goal" stops at the goal, "corridor" within the
+    # corridor past it (delta 1 m here, as the flat model is asked, no walls).
+    params = params_with([f"envelope.goal_room={room}"])
     assert params.envelope.stop_at_goal
     planner = AdaptivePlanner(AnalyticModels(), params)
-    (path,) = reset_planner(
-        planner, course_of([{"name": "p", "waypoints": [[0, 0], [30, 0]]}], mu=0.01)
-    )
+    course = course_of([{"name": "p", "waypoints": [[0, 0], [30, 0]]}], mu=0.01)
+    (path,) = reset_planner(planner, course)
     planner.rolling_start(2.0)
     near = command_at(planner, path, 29.0, 0.0, 1.0)  # 1 m before the goal
     a = params.braking.safety_factor * AnalyticModels().braking_decel_mps2(0.01)
-    assert near <= math.sqrt(2.0 * a * 1.0) + 1e-6
+    room_m = course.deviation_m if room == "corridor" else 0.0
+    assert near == pytest.approx(math.sqrt(2.0 * a * (1.0 + room_m)), rel=1e-6)
     far = AdaptivePlanner(AnalyticModels(), params)
     (path_far,) = reset_planner(
         far, course_of([{"name": "p", "waypoints": [[0, 0], [300, 0]]}], mu=0.01)
@@ -149,8 +152,11 @@ def test_brakes_so_it_could_stop_at_the_goal():
     far.rolling_start(2.0)
     assert command_at(far, path_far, 29.0, 0.0, 1.0) > near
     # At (or, with a noisy pose, past) the path's end it still creeps on into the goal radius.
-    planner.rolling_start(0.2)
-    assert command_at(planner, path, 30.0, 0.0, 0.2) == pytest.approx(params.alignment.creep_mps)
+    if room == "goal":
+        planner.rolling_start(0.2)
+        assert command_at(planner, path, 30.0, 0.0, 0.2) == pytest.approx(
+            params.alignment.creep_mps
+        )
 
 
 @pytest.mark.parametrize(("reference", "turn_deg"), [("yaw", 45.0), ("yaw_and_path", 90.0)])

@@ -6,7 +6,14 @@ from __future__ import annotations
 import math
 
 import pytest
-from fakes import AnalyticModels, FastClimbModels, command_at, course_of, reset_planner
+from fakes import (
+    AnalyticModels,
+    FastClimbModels,
+    SlowDescentModels,
+    command_at,
+    course_of,
+    reset_planner,
+)
 
 from terrain_speed.control.controller import Observation
 from terrain_speed.control.speed_interface import SpeedModels
@@ -50,6 +57,26 @@ def _ramp_course():
     climb = {"at_m": 10.0, "length_m": 1.0, "angle_rad": 0.3}
     down = {"at_m": 14.0, "length_m": 1.0, "angle_rad": -0.3}
     return course_of([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [climb, down]}])
+
+
+@pytest.mark.parametrize("ahead_m", [0.5, 1.0, 2.0, 3.0])
+def test_a_descent_limit_is_reached_where_the_front_tyres_meet_the_ramp(ahead_m: float):
+    # A descent taken at 0.5 m/s at most, after a climb behind the vehicle: braked to by
+    # its start less half the vehicle's length and the braking margin, not pure pursuit's
+    # early turn as well.
+    params = PlannerParams()
+    planner = AdaptivePlanner(SlowDescentModels(), params)
+    up = {"at_m": 2.0, "length_m": 1.0, "angle_rad": 0.3}  # behind the vehicle
+    down = {"at_m": 10.0, "length_m": 1.0, "angle_rad": -0.3}
+    (path,) = reset_planner(
+        planner, course_of([{"name": "p", "waypoints": [[0, 0], [30, 0]], "ramps": [up, down]}])
+    )
+    planner.rolling_start(2.0)
+    v = command_at(planner, path, 10.0 - ahead_m, 0.0, 2.0)
+    a = params.braking.safety_factor * SlowDescentModels().braking_decel_mps2(1.0)
+    room = max(ahead_m - params.ramp_reach_m, 0.0)
+    assert params.ramp_reach_m < params.envelope_reach_m
+    assert v == pytest.approx(min(2.0, math.sqrt(0.5**2 + 2.0 * a * room)), rel=1e-6)
 
 
 def test_a_ramp_is_approached_at_a_crawl_when_not_lined_up_with_it():

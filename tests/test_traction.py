@@ -163,6 +163,24 @@ def test_no_grip_is_proven_while_the_body_pitches():
     assert level.belief(0).source == SOURCE_PROVEN
 
 
+def test_a_slide_is_measured_along_its_own_force_not_the_filters_memory():
+    # A speed-up at 0.3 g on a floor mapped (rightly) at 0.17, then a braking slide on it:
+    # wheels 0.5 m/s slower than the body, the tyres pushing back at 0.17 g. For 0.1-0.2 s
+    # the filtered force still points forward; readings projected on it would read the
+    # slide as a push the wrong way. Measured once the filter points back: mu 0.17, the map.
+    est = TractionEstimator(EstimatorSettings(), [0.17], DT)
+    v, t = 0.5, 0.0
+    for _ in range(25):
+        v, t = v + 0.3 * G * DT, t + DT
+        est.update(_reading(t, v, v, 0.3 * G), 0)
+    for _ in range(50):
+        v, t = v - 0.17 * G * DT, t + DT
+        est.update(_reading(t, v, v - 0.5, -0.17 * G), 0)
+    b = est.belief(0)
+    assert b.source == SOURCE_MAP
+    assert b.estimate_mu == pytest.approx(0.17, rel=0.1)
+
+
 def test_the_belief_map_answers_the_planning_mu_only_on_overridden_surfaces():
     course = build_course(
         parse_course(

@@ -150,7 +150,7 @@ class EnvelopeRule(TableRule):
         if lo > 0.0 and ahead_m <= lo * lo / (2.0 * r.decel_mps2) + p.envelope_reach_m:
             out.append((BOUND_UPHILL, lo, f"{where}: reach {lo:.2f} m/s by its start"))
         if hi < p.top_speed_mps:
-            allowed = envelope_bound_mps(hi, ahead_m, r.decel_mps2, p.envelope_reach_m)
+            allowed = envelope_bound_mps(hi, ahead_m, r.decel_mps2, p.ramp_reach_m)
             if allowed < p.top_speed_mps:
                 out.append(
                     (_ramp_kind(ramp), allowed, f"{where}: brake to {hi:.2f} m/s by its start")
@@ -177,8 +177,9 @@ class EnvelopeRule(TableRule):
             # ... but never below the creep speed: the run ends inside the goal radius, and
             # a vehicle that believes itself at the path's end while short of it (a noisy
             # pose) would otherwise stop there for good.
+            room = self.speeds.delta_m if p.envelope.goal_room == "corridor" else 0.0
             to_goal = max(
-                envelope_bound_mps(0.0, path.length_m - s, r.decel_mps2, 0.0),
+                envelope_bound_mps(0.0, path.length_m - s + room, r.decel_mps2, 0.0),
                 p.alignment.creep_mps,
             )
             flat = min(flat, to_goal)

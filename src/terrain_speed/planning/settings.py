@@ -94,8 +94,11 @@ class EnvelopeSettings(_Group):
     """"yaw" is eq. 3; "yaw_and_path" also takes the turn against the path's heading at the
     vehicle: a yaw swinging after a corner can point into the next turn for a moment."""
     stop_at_goal: bool = True
-    """Brake so the vehicle could stop at the goal: on ice one that slides past it turns back
-    across its own corridor."""
+    """Brake so the vehicle could stop by the goal: on ice one that misses the goal radius and
+    slides on turns back across its own corridor."""
+    goal_room: str = setting("goal", choices=("goal", "corridor"))
+    """"goal": stop at the goal itself, as a navigation stack does; "corridor": within the
+    corridor past it (an ablation: on wrong maps the goal stop is slack that runs lean on)."""
     arc_speed: bool = True
     """Where the path bends one way no tighter than 0.5 m, take a point's turn at the speed
     the arc trials kept within delta (their table, `arc_speeds.json`), not a sharp corner's."""
@@ -317,6 +320,13 @@ class PlannerParams(_Group):
     def envelope_reach_m(self) -> float:
         """Returns how far before a turn or ramp the envelope wants its speed reached."""
         return self.pursuit.horizon_m + self.braking.margin_m
+
+    @property
+    def ramp_reach_m(self) -> float:
+        """Returns how far before a ramp's start a speed limit on it is to be reached: the
+        front tyres meet the ramp half a vehicle length ahead of the centre, and the speed
+        lags a falling command (pure pursuit's early turn is no part of a ramp)."""
+        return VEHICLE_HALF_LENGTH_M + self.braking.margin_m
 
 
 # The flat names of the ungrouped settings, for --param and campaign labels.

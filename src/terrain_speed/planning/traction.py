@@ -168,8 +168,11 @@ class TractionEstimator:
         if self.sliding:
             # The friction force's direction is the filtered force's; this tick's reading
             # projected on it is unbiased however the vehicle slides (along or sideways).
+            # A sliding tyre pushes the way it slips: a filtered force along the body the
+            # other way is the filter's memory of before the slide, no direction for it.
             size = math.hypot(along, across)
-            ev.add(self._alpha, (ax * along + ay * across) / size if size > 0.0 else 0.0, az)
+            if along * slip >= 0.0:
+                ev.add(self._alpha, (ax * along + ay * across) / size if size > 0.0 else 0.0, az)
         else:
             # The filter's memory of the surface before is no grip of this one.
             used = math.hypot(along, across) - self._carried_mps2

@@ -7,7 +7,8 @@ u = |f_xy| / f_z. Low-passed over `filter_s`, u bounds mu from below wherever th
 a body pitching or rolling over `tilt_rate_radps`, whose frame is not the contact plane's).
 Where they slide (the encoders' surface speed leaves the body's speed by `slip_mps` plus
 `slip_ratio` of it, both sides turning alike) they are at their
-limit and the force along the slip is mu times the normal force. Per surface the estimator
+limit and the force along the slip is mu times the normal force (read along the filtered
+force, and only while that points the way the tyres slip). Per surface the estimator
 keeps that ratio over the sliding ticks (faded sums of both raw forces, with the residuals
 for its standard error: MuJoCo's contact chatter puts up to +-3 m/s2 on single samples, which
 the sums average out), forgotten over `forget_m` of travel so that newer evidence counts more.
